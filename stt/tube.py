@@ -1,0 +1,260 @@
+"""Spatiotemporal tubes and their ``stt-tube/1`` JSON form (NumPy only).
+
+Paper mapping:
+
+* :class:`BernsteinTube` -- eq. ``stts``: centre ``c(t) = sum_i C_i B_i^d(t / t_c)`` and
+  half-width ``w(t) = sum_i W_i B_i^d(t / t_c)``; the tube is ``|y - c(t)| <= w(t)``
+  (eq. ``stts_conditions``), i.e. ``rho_low = c - w``, ``rho_up = c + w``.
+  Derivatives follow eq. ``stts_derivative``.
+* :class:`MonomialBoundsTube` -- the Das et al. baseline: ``gamma_L(t)``, ``gamma_U(t)``
+  as ``sum_j a_j (t / t_c)^j`` per axis.
+
+Both expose ``lower``, ``upper``, ``center``, ``width`` and their time derivatives,
+vectorized in ``t`` (result shape ``(m,) + t.shape``), and :meth:`bernstein_form`, the
+exact Bernstein control points of centre and half-width that the all-t certificate uses.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import bernstein
+from .atomic import atomic_write_text
+
+__all__ = ["BernsteinTube", "MonomialBoundsTube", "Tube", "load_tube", "save_tube", "TUBE_FORMAT"]
+
+TUBE_FORMAT = "stt-tube/1"
+
+
+def _matrix(value, name: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim != 2 or arr.shape[1] < 1:
+        raise ValueError(f"{name}: expected one list of coefficients per axis, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name}: coefficients must be finite")
+    return arr
+
+
+def _check_t_c(t_c) -> float:
+    if not (isinstance(t_c, (int, float)) and math.isfinite(t_c) and t_c > 0):
+        raise ValueError(f"t_c: must be a positive number, got {t_c!r}")
+    return float(t_c)
+
+
+class _TubeBase:
+    t_c: float
+    stats: dict
+
+    def _tau(self, t) -> np.ndarray:
+        return np.asarray(t, dtype=float) / self.t_c
+
+    @property
+    def m(self) -> int:
+        return self.bernstein_form()[0].shape[0]
+
+    def lower(self, t) -> np.ndarray:
+        return self.center(t) - self.width(t)
+
+    def upper(self, t) -> np.ndarray:
+        return self.center(t) + self.width(t)
+
+    def lower_rate(self, t) -> np.ndarray:
+        return self.center_rate(t) - self.width_rate(t)
+
+    def upper_rate(self, t) -> np.ndarray:
+        return self.center_rate(t) + self.width_rate(t)
+
+    def save(self, path, **kwargs) -> None:
+        save_tube(self, path, **kwargs)
+
+
+@dataclass(frozen=True, eq=False)
+class BernsteinTube(_TubeBase):
+    """Tube of eq. ``stts``: ``center`` = C, ``half_width`` = W, arrays of shape ``(m, d + 1)``."""
+
+    center_points: np.ndarray
+    width_points: np.ndarray
+    t_c: float
+    stats: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        c = _matrix(self.center_points, "center")
+        w = _matrix(self.width_points, "width")
+        if c.shape != w.shape:
+            raise ValueError(f"width: shape {w.shape} differs from center shape {c.shape}")
+        object.__setattr__(self, "center_points", c)
+        object.__setattr__(self, "width_points", w)
+        object.__setattr__(self, "t_c", _check_t_c(self.t_c))
+
+    @property
+    def degree(self) -> int:
+        return self.center_points.shape[1] - 1
+
+    def center(self, t) -> np.ndarray:
+        return bernstein.evaluate(self.center_points, self._tau(t))
+
+    def width(self, t) -> np.ndarray:
+        return bernstein.evaluate(self.width_points, self._tau(t))
+
+    def center_rate(self, t) -> np.ndarray:
+        """``cdot(t)`` of eq. ``stts_centerline_vel``."""
+        return bernstein.evaluate(bernstein.derivative(self.center_points), self._tau(t)) / self.t_c
+
+    def width_rate(self, t) -> np.ndarray:
+        """``wdot(t)`` of eq. ``stts_width_rate``."""
+        return bernstein.evaluate(bernstein.derivative(self.width_points), self._tau(t)) / self.t_c
+
+    def bernstein_form(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.center_points, self.width_points
+
+    def to_dict(self) -> dict:
+        return {
+            "format": TUBE_FORMAT,
+            "kind": "bernstein",
+            "t_c": self.t_c,
+            "center": self.center_points.tolist(),
+            "width": self.width_points.tolist(),
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class MonomialBoundsTube(_TubeBase):
+    """Das et al. bounds ``gamma_L, gamma_U``: coefficient arrays ``(m, degree + 1)`` of
+    ``sum_j a_j (t / t_c)^j``."""
+
+    lower_coefficients: np.ndarray
+    upper_coefficients: np.ndarray
+    t_c: float
+    stats: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        lo = _matrix(self.lower_coefficients, "lower")
+        hi = _matrix(self.upper_coefficients, "upper")
+        if lo.shape != hi.shape:
+            raise ValueError(f"upper: shape {hi.shape} differs from lower shape {lo.shape}")
+        object.__setattr__(self, "lower_coefficients", lo)
+        object.__setattr__(self, "upper_coefficients", hi)
+        object.__setattr__(self, "t_c", _check_t_c(self.t_c))
+
+    @property
+    def degree(self) -> int:
+        return self.lower_coefficients.shape[1] - 1
+
+    @staticmethod
+    def _poly(coeffs: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        # Horner in normalized time, vectorized over axes.
+        out = np.zeros(coeffs.shape[:1] + tau.shape)
+        for j in range(coeffs.shape[1] - 1, -1, -1):
+            out = out * tau + coeffs[:, j].reshape((-1,) + (1,) * tau.ndim)
+        return out
+
+    @staticmethod
+    def _dpoly(coeffs: np.ndarray) -> np.ndarray:
+        n = coeffs.shape[1]
+        if n == 1:
+            return np.zeros_like(coeffs)
+        return coeffs[:, 1:] * np.arange(1, n)
+
+    def lower(self, t) -> np.ndarray:
+        return self._poly(self.lower_coefficients, self._tau(t))
+
+    def upper(self, t) -> np.ndarray:
+        return self._poly(self.upper_coefficients, self._tau(t))
+
+    def center(self, t) -> np.ndarray:
+        return (self.lower(t) + self.upper(t)) / 2.0
+
+    def width(self, t) -> np.ndarray:
+        return (self.upper(t) - self.lower(t)) / 2.0
+
+    def lower_rate(self, t) -> np.ndarray:
+        return self._poly(self._dpoly(self.lower_coefficients), self._tau(t)) / self.t_c
+
+    def upper_rate(self, t) -> np.ndarray:
+        return self._poly(self._dpoly(self.upper_coefficients), self._tau(t)) / self.t_c
+
+    def center_rate(self, t) -> np.ndarray:
+        return (self.lower_rate(t) + self.upper_rate(t)) / 2.0
+
+    def width_rate(self, t) -> np.ndarray:
+        return (self.upper_rate(t) - self.lower_rate(t)) / 2.0
+
+    def bernstein_form(self) -> tuple[np.ndarray, np.ndarray]:
+        lo = bernstein.monomial_to_bernstein(self.lower_coefficients)
+        hi = bernstein.monomial_to_bernstein(self.upper_coefficients)
+        return (lo + hi) / 2.0, (hi - lo) / 2.0
+
+    def to_dict(self) -> dict:
+        return {
+            "format": TUBE_FORMAT,
+            "kind": "monomial_bounds",
+            "t_c": self.t_c,
+            "lower": self.lower_coefficients.tolist(),
+            "upper": self.upper_coefficients.tolist(),
+        }
+
+
+Tube = BernsteinTube | MonomialBoundsTube
+
+
+def _clean(obj):
+    """JSON-safe copy: NumPy scalars to Python, non-finite floats to None (no NaN in files)."""
+    if isinstance(obj, dict):
+        return {str(k): _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _clean(obj.tolist())
+    if isinstance(obj, np.generic):
+        return _clean(obj.item())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def tube_to_json(tube: Tube, *, extra: dict | None = None) -> str:
+    doc = tube.to_dict()
+    doc["stats"] = _clean(tube.stats)
+    if extra:
+        doc.update(_clean(extra))
+    return json.dumps(doc, indent=2, sort_keys=False, allow_nan=False) + "\n"
+
+
+def save_tube(tube: Tube, path, *, extra: dict | None = None) -> None:
+    """Write ``tube`` as ``stt-tube/1`` JSON atomically (no half-written file on failure)."""
+    atomic_write_text(path, tube_to_json(tube, extra=extra))
+
+
+def tube_from_dict(doc: dict, *, source: str = "<dict>") -> Tube:
+    if not isinstance(doc, dict) or doc.get("format") != TUBE_FORMAT:
+        raise ValueError(f"{source}: not an {TUBE_FORMAT} document (format = {doc.get('format') if isinstance(doc, dict) else None!r})")
+    kind = doc.get("kind")
+    try:
+        if kind == "bernstein":
+            return BernsteinTube(doc["center"], doc["width"], doc["t_c"], stats=doc.get("stats") or {})
+        if kind == "monomial_bounds":
+            return MonomialBoundsTube(doc["lower"], doc["upper"], doc["t_c"], stats=doc.get("stats") or {})
+    except KeyError as exc:
+        raise ValueError(f"{source}: missing field {exc.args[0]!r}") from None
+    except ValueError as exc:
+        raise ValueError(f"{source}: {exc}") from None
+    raise ValueError(f"{source}: unknown tube kind {kind!r} (expected 'bernstein' or 'monomial_bounds')")
+
+
+def load_tube(path) -> Tube:
+    """Read an ``stt-tube/1`` JSON file; errors name the path."""
+    p = Path(path)
+    try:
+        doc = json.loads(p.read_text())
+    except FileNotFoundError:
+        raise ValueError(f"{p}: tube file does not exist") from None
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{p}: not valid JSON ({exc})") from None
+    return tube_from_dict(doc, source=str(p))
