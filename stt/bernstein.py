@@ -16,8 +16,9 @@ on [0, 1]) plus de Casteljau subdivision gives the rigorous bounds that
 
 from __future__ import annotations
 
-import numpy as np
 from math import comb
+
+import numpy as np
 
 __all__ = [
     "evaluate",

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Mapping, Protocol, Any
+from typing import Any, Mapping, Protocol
 
 import numpy as np
 

@@ -17,8 +17,8 @@ these objects, and their ``ValueError`` messages name the offending config field
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Mapping
 
 import numpy as np
 

@@ -1,0 +1,321 @@
+"""The Das et al. spatiotemporal tube baseline, solved as a feasibility problem with Z3.
+
+The method as its authors run it (DESIGN.md section 3), mapped to code:
+
+* per output axis ``i`` a lower and an upper bound ``gamma_L,i(t)``, ``gamma_U,i(t)``,
+  each a monomial polynomial in normalized time ``tau = t / t_c``:
+  ``gamma(t) = sum_j a_j tau^j``. The coefficients ``a_j`` are Z3 ``Real`` variables
+  named ``L_<axis>_<j>`` and ``U_<axis>_<j>`` (:func:`_coefficient_vars`); the solved
+  tube is a :class:`stt.tube.MonomialBoundsTube`.
+* constraints are imposed only at the sample times ``t_k = k * sample_dt``,
+  ``k = 0 .. floor(t_c / sample_dt)``, plus ``t_c`` (:func:`sample_times`). ``tau_k`` is
+  an exact rational, so every constraint is linear in the coefficients (QF_LRA with
+  disjunctions):
+
+  - start: at ``t = 0`` the box ``[gamma_L, gamma_U]`` lies in ``S`` (:func:`_box_inside`);
+  - target: at ``t = t_c`` the box lies in ``T``;
+  - avoid: at every sample the box is disjoint from every obstacle
+    ``O = {x : A x <= b}`` (:func:`_box_outside`);
+  - width: at every sample ``eta_min < gamma_U,i - gamma_L,i < eta_max`` per axis
+    (full widths, strict, as the authors write them).
+* no objective: Z3 returns whichever feasible tube it finds first (:func:`synthesize_das`).
+  The pick is deterministic: each solve gets a fresh ``z3.Context`` (Z3's pick otherwise
+  depends on earlier solves in the same process), one thread, ``random_seed = seed``.
+
+One deliberate difference from the authors' public code: they check obstacle
+avoidance only at points on the diagonal of the tube box; we require the *whole* box
+to be disjoint from each obstacle at every sample. The box lies outside the polytope
+``{A x <= b}`` when some face ``j`` has ``min over the box of A_j x > b_j``, with
+``min over the box of A_j x = sum_i (A_ji L_i if A_ji > 0 else A_ji U_i)``; we impose
+the ``Or`` over faces. For a box obstacle this is exactly the authors' clause
+``Or(U_x < x_lo, L_x > x_hi, U_y < y_lo, L_y > y_hi)``.
+
+:func:`sampled_violations` re-checks the sampled constraints numerically in NumPy. It
+is a check of what was imposed, not the all-t certificate.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any, Mapping
+
+import numpy as np
+import z3
+
+from .errors import SynthesisError, SynthesisTimeout
+from .task import Box, Polytope, Task
+from .tube import MonomialBoundsTube
+
+__all__ = ["DasOptions", "DasResult", "das_options_from_config", "synthesize_das", "sample_times", "sampled_violations"]
+
+_FIELD = "synthesis.das"
+
+
+def _is_int(value) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+@dataclass(frozen=True, kw_only=True)
+class DasOptions:
+    """Settings of the Das et al. baseline (config section ``synthesis.das``).
+
+    ``eta_min`` and ``eta_max`` bound the FULL width ``gamma_U - gamma_L`` strictly.
+    ``sample_dt <= t_c`` is checked by :func:`synthesize_das`, which knows ``t_c``.
+    """
+
+    degree: int
+    sample_dt: float
+    eta_min: float
+    eta_max: float
+    seed: int = 0
+    timeout_s: float = 120.0
+
+    def __post_init__(self):
+        if not (_is_int(self.degree) and self.degree >= 1):
+            raise ValueError(f"{_FIELD}.degree: must be an integer >= 1, got {self.degree!r}")
+        if not (_is_number(self.sample_dt) and self.sample_dt > 0):
+            raise ValueError(f"{_FIELD}.sample_dt: must be a positive number of seconds, got {self.sample_dt!r}")
+        if not (_is_number(self.eta_min) and self.eta_min >= 0):
+            raise ValueError(f"{_FIELD}.eta_min: must be a number >= 0, got {self.eta_min!r}")
+        if not (_is_number(self.eta_max) and self.eta_max > self.eta_min):
+            raise ValueError(f"{_FIELD}.eta_max: must be a number > eta_min = {self.eta_min!r}, got {self.eta_max!r}")
+        if not (_is_int(self.seed) and 0 <= self.seed < 2**32):
+            raise ValueError(f"{_FIELD}.seed: must be an integer in [0, 2**32), got {self.seed!r}")
+        if not (_is_number(self.timeout_s) and self.timeout_s > 0):
+            raise ValueError(f"{_FIELD}.timeout_s: must be a positive number of seconds, got {self.timeout_s!r}")
+
+    @property
+    def timeout_ms(self) -> int:
+        """Z3's ``timeout`` parameter: whole milliseconds, at least 1 (0 would mean no limit)."""
+        return max(1, math.ceil(self.timeout_s * 1000))
+
+
+def das_options_from_config(config: Mapping[str, Any]) -> DasOptions:
+    """Build :class:`DasOptions` from ``config["synthesis"]["das"]`` (the one conversion point)."""
+    section: Any = config
+    for where, key in (("synthesis", "synthesis"), (_FIELD, "das")):
+        if not isinstance(section, Mapping) or key not in section:
+            raise ValueError(f"{where}: required field is missing")
+        section = section[key]
+    if not isinstance(section, Mapping):
+        raise ValueError(f"{_FIELD}: expected a mapping, got {type(section).__name__}")
+    for name in ("degree", "sample_dt", "eta_min", "eta_max"):
+        if name not in section:
+            raise ValueError(f"{_FIELD}.{name}: required field is missing")
+    optional = {name: section[name] for name in ("seed", "timeout_s") if name in section}
+    return DasOptions(
+        degree=section["degree"],
+        sample_dt=section["sample_dt"],
+        eta_min=section["eta_min"],
+        eta_max=section["eta_max"],
+        **optional,
+    )
+
+
+@dataclass(frozen=True, kw_only=True)
+class DasResult:
+    """Outcome of :func:`synthesize_das`; failures raise instead (see :mod:`stt.errors`)."""
+
+    success: bool
+    status: str
+    tube: MonomialBoundsTube
+    build_time_s: float
+    solve_time_s: float
+    n_constraints: int
+    n_samples: int
+    options: DasOptions
+
+    @property
+    def stats(self) -> dict:
+        """JSON-friendly solver statistics (also stored as ``tube.stats``)."""
+        return _stats(self.options, self.status, self.n_constraints, self.n_samples, self.build_time_s, self.solve_time_s)
+
+
+def _stats(options: DasOptions, status: str, n_constraints: int, n_samples: int, build_s: float, solve_s: float) -> dict:
+    return {
+        "method": "das",
+        "solver": "z3",
+        "z3_version": z3.get_version_string(),
+        "seed": options.seed,
+        "degree": options.degree,
+        "sample_dt": options.sample_dt,
+        "eta_min": options.eta_min,
+        "eta_max": options.eta_max,
+        "timeout_s": options.timeout_s,
+        "status": status,
+        "n_constraints": n_constraints,
+        "n_samples": n_samples,
+        "build_time_s": build_s,
+        "solve_time_s": solve_s,
+    }
+
+
+def _exact(value: float) -> Fraction:
+    """The decimal a config number is written as (``0.1 -> 1/10``), not its binary float."""
+    return Fraction(repr(float(value)))
+
+
+def _sample_taus(t_c: float, sample_dt: float) -> list[Fraction]:
+    """Exact ``tau_k = t_k / t_c`` of the sample times, ending at ``tau = 1``."""
+    t_c_q, dt_q = _exact(t_c), _exact(sample_dt)
+    n = math.floor(t_c_q / dt_q)
+    taus = [k * dt_q / t_c_q for k in range(n + 1)]
+    if taus[-1] != 1:
+        taus.append(Fraction(1))
+    return taus
+
+
+def sample_times(t_c: float, sample_dt: float) -> np.ndarray:
+    """The sample times ``0, sample_dt, ..., floor(t_c / sample_dt) sample_dt`` plus ``t_c``."""
+    return np.array([float(tau * _exact(t_c)) for tau in _sample_taus(t_c, sample_dt)])
+
+
+def _coefficient_vars(prefix: str, m: int, degree: int, ctx: z3.Context) -> list[list[z3.ArithRef]]:
+    return [[z3.Real(f"{prefix}_{i}_{j}", ctx) for j in range(degree + 1)] for i in range(m)]
+
+
+def _q(value: Fraction, ctx: z3.Context) -> z3.RatNumRef:
+    """The exact rational ``value`` as a Z3 numeral (``"n/d"``, no float rounding)."""
+    return z3.RealVal(str(value), ctx)
+
+
+def _poly_at(coeffs: list[z3.ArithRef], tau: Fraction) -> z3.ArithRef:
+    """``sum_j a_j tau^j`` with exact rational powers: linear in the ``a_j``."""
+    terms = [a if j == 0 else _q(tau**j, a.ctx) * a for j, a in enumerate(coeffs)]
+    return z3.Sum(terms)
+
+
+def _box_inside(lower: list, upper: list, box: Box) -> list[z3.BoolRef]:
+    """``[L, U]`` inside ``box``: ``L_i >= box.lower_i`` and ``U_i <= box.upper_i``."""
+    out = []
+    for lo, hi, b_lo, b_hi in zip(lower, upper, box.lower, box.upper, strict=True):
+        out += [lo >= _q(_exact(b_lo), lo.ctx), hi <= _q(_exact(b_hi), hi.ctx)]
+    return out
+
+
+def _box_outside(lower: list, upper: list, obstacle: Polytope) -> z3.BoolRef:
+    """``[L, U]`` disjoint from ``{A x <= b}``: some face has ``min over the box of A_j x > b_j``."""
+    ctx = lower[0].ctx
+    faces = []
+    for row, b_j in zip(obstacle.A, obstacle.b, strict=True):
+        terms = [_q(_exact(a), ctx) * (lo if a > 0 else hi) for a, lo, hi in zip(row, lower, upper, strict=True) if a != 0]
+        faces.append(z3.Sum(terms) > _q(_exact(b_j), ctx))
+    return z3.Or(faces)
+
+
+def _constraints(task: Task, options: DasOptions, lower_vars: list, upper_vars: list) -> tuple[list[z3.BoolRef], int]:
+    """All sampled constraints of the baseline and the number of samples."""
+    taus = _sample_taus(task.t_c, options.sample_dt)
+    ctx = lower_vars[0][0].ctx
+    eta_min, eta_max = _q(_exact(options.eta_min), ctx), _q(_exact(options.eta_max), ctx)
+    out: list[z3.BoolRef] = []
+    for tau in taus:
+        lower = [_poly_at(c, tau) for c in lower_vars]
+        upper = [_poly_at(c, tau) for c in upper_vars]
+        if tau == 0:
+            out += _box_inside(lower, upper, task.start)
+        if tau == 1:
+            out += _box_inside(lower, upper, task.target)
+        for lo, hi in zip(lower, upper, strict=True):
+            out += [hi - lo > eta_min, hi - lo < eta_max]
+        out += [_box_outside(lower, upper, obs) for obs in task.obstacles]
+    return out, len(taus)
+
+
+def _solver(options: DasOptions, ctx: z3.Context) -> z3.Solver:
+    """A fresh single-threaded solver with a fixed seed and the time limit."""
+    solver = z3.Solver(ctx=ctx)
+    solver.set("threads", 1)
+    solver.set("random_seed", options.seed)
+    solver.set("timeout", options.timeout_ms)
+    return solver
+
+
+def _to_float(value: z3.ArithRef) -> float:
+    q = value.as_fraction()
+    return float(Fraction(q.numerator, q.denominator))
+
+
+def _read(model: z3.ModelRef, variables: list[list[z3.ArithRef]]) -> np.ndarray:
+    return np.array([[_to_float(model.eval(v, model_completion=True)) for v in row] for row in variables])
+
+
+def synthesize_das(task: Task, options: DasOptions) -> DasResult:
+    """Find *a* tube satisfying the sampled Das et al. constraints (feasibility, no objective).
+
+    Raises :class:`SynthesisError` (status ``"unsat"``) when the sampled constraints are
+    infeasible and :class:`SynthesisTimeout` when Z3 hits ``options.timeout_s``.
+    """
+    if options.sample_dt > task.t_c:
+        raise ValueError(f"{_FIELD}.sample_dt: must be <= task.t_c = {task.t_c}, got {options.sample_dt}")
+    m = task.start.dim
+    t0 = time.perf_counter()
+    ctx = z3.Context()
+    lower_vars = _coefficient_vars("L", m, options.degree, ctx)
+    upper_vars = _coefficient_vars("U", m, options.degree, ctx)
+    constraints, n_samples = _constraints(task, options, lower_vars, upper_vars)
+    solver = _solver(options, ctx)
+    solver.add(constraints)
+    t1 = time.perf_counter()
+    status = str(solver.check())
+    t2 = time.perf_counter()
+    stats = _stats(options, status, len(constraints), n_samples, t1 - t0, t2 - t1)
+    if status == "unsat":
+        raise SynthesisError(
+            f"Das baseline: the sampled constraints are infeasible (Z3 unsat) for degree {options.degree}, "
+            f"sample_dt {options.sample_dt} s ({n_samples} samples) and {len(task.obstacles)} obstacles",
+            status=status,
+            stats=stats,
+        )
+    if status != "sat":
+        reason = solver.reason_unknown()
+        if "timeout" in reason or "cancel" in reason:
+            raise SynthesisTimeout(
+                f"Das baseline: the Z3 solve timed out after {options.timeout_s} s ({reason})", status=status, stats=stats
+            )
+        raise SynthesisError(f"Das baseline: Z3 returned {status} ({reason})", status=status, stats=stats)
+    model = solver.model()
+    tube = MonomialBoundsTube(_read(model, lower_vars), _read(model, upper_vars), task.t_c, stats=stats)
+    return DasResult(
+        success=True,
+        status=status,
+        tube=tube,
+        build_time_s=t1 - t0,
+        solve_time_s=t2 - t1,
+        n_constraints=len(constraints),
+        n_samples=n_samples,
+        options=options,
+    )
+
+
+def sampled_violations(tube: MonomialBoundsTube, task: Task, options: DasOptions, *, tol: float = 1e-9) -> list[str]:
+    """The sampled constraints that ``tube`` violates by more than ``tol``, checked in NumPy.
+
+    Empty for a tube that :func:`synthesize_das` returned. Z3 often puts a bound exactly
+    on a non-strict constraint (e.g. ``gamma_L(0) = S.lower``); evaluating the float
+    coefficients then errs by ~1e-13, which ``tol`` absorbs. This is the sampled check
+    of what the baseline imposes, not the all-t certificate.
+    """
+    times = sample_times(task.t_c, options.sample_dt)
+    lower, upper = tube.lower(times), tube.upper(times)  # (m, n_samples)
+    out = []
+    for name, k, box in (("start", 0, task.start), ("target", -1, task.target)):
+        if np.any(lower[:, k] < np.array(box.lower) - tol) or np.any(upper[:, k] > np.array(box.upper) + tol):
+            out.append(f"{name}: box at t = {times[k]:g} not inside {box.name}")
+    width = upper - lower
+    for k, t in enumerate(times):
+        if np.any(width[:, k] <= options.eta_min - tol) or np.any(width[:, k] >= options.eta_max + tol):
+            out.append(f"width: {width[:, k].tolist()} at t = {t:g} not in ({options.eta_min}, {options.eta_max})")
+        for obs in task.obstacles:
+            a = obs.A_array
+            face_min = np.where(a > 0, a * lower[:, k], a * upper[:, k]).sum(axis=1)
+            if not np.any(face_min > obs.b_array + tol):
+                out.append(f"avoid: box at t = {t:g} meets {obs.name}")
+    return out

@@ -1,0 +1,393 @@
+"""The paper's figures, rendered deterministically (the only module that imports matplotlib).
+
+Paper mapping:
+
+* :func:`fig1` -- Fig. 1 (``fig:omni task``), "Actuator-aware STT synthesis with STT
+  specification and control input". Panel (a): the output plane with the start set ``S``,
+  the target set ``T``, the obstacles ``O_k`` (Section Obstacle Avoidance), the footprint
+  of each tube (the union over ``t`` of the boxes ``c(t) +- w(t)`` of eq. ``stts``) and the
+  executed trajectory ``y(t)``. Panel (b): per output axis the bounds
+  ``rho_low = c - w`` and ``rho_up = c + w`` (eq. ``stts_conditions``) with ``y_i(t)``,
+  and the inputs ``u_1, u_2`` against ``+-u_max`` (Section Comparison).
+* :func:`fig2` -- Fig. 2 (``fig:omni task compare``), "Control effort comparison": the
+  unsaturated demand ``u = -K ln((1 + e) / (1 - e))`` of each method against ``+-u_max``,
+  with each method's peak ``|u_i|``.
+* :func:`sweep_plot` -- not in the paper: a line plot of a parameter-sweep summary.
+
+Tube exits (``SimulationLog.events`` of kind ``tube_exit``) are marked with a red ``x``
+at the last logged sample before the exit (at most one control period earlier).
+
+Figures are :class:`matplotlib.figure.Figure` objects built without pyplot, so nothing
+is left open in a global figure registry. Output is deterministic: a fixed style
+(:data:`STYLE`, bundled STIX fonts, TrueType embedding), fixed figure sizes and dpi, and
+metadata without timestamps or version strings, so equal inputs give byte-identical PNG
+and PDF files. Each file is written to a
+temporary file beside its target and moved into place (:func:`stt.atomic.atomic_path`).
+"""
+
+from __future__ import annotations
+
+import itertools
+from typing import Mapping, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.legend_handler import HandlerTuple  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Patch, Polygon, Rectangle  # noqa: E402
+
+from .atomic import atomic_path  # noqa: E402
+from .task import Box, Polytope, as_axis_vector  # noqa: E402
+
+__all__ = [
+    "fig1",
+    "fig2",
+    "sweep_plot",
+    "polytope_vertices",
+    "METHOD_COLORS",
+    "DEFAULT_LABELS",
+    "STYLE",
+    "DPI",
+]
+
+DPI = 200
+#: Column width of the paper's two-column layout (Fig. 1 is included at 0.458 textwidth).
+COLUMN_WIDTH_IN = 3.5
+PDF_METADATA = {"Creator": "stt", "Producer": "stt", "CreationDate": None}
+PNG_METADATA = {"Software": None}
+
+STYLE = {
+    "font.family": "serif",
+    "font.serif": ["STIXGeneral"],
+    "mathtext.fontset": "stix",
+    "font.size": 8,
+    "axes.titlesize": 8,
+    "axes.labelsize": 8,
+    "xtick.labelsize": 7,
+    "ytick.labelsize": 7,
+    "legend.fontsize": 6.5,
+    "legend.framealpha": 0.9,
+    "legend.borderpad": 0.3,
+    "legend.handlelength": 1.8,
+    "axes.linewidth": 0.6,
+    "axes.grid": True,
+    "axes.xmargin": 0.0,
+    "grid.linewidth": 0.4,
+    "grid.alpha": 0.4,
+    "lines.linewidth": 1.1,
+    "xtick.major.width": 0.6,
+    "ytick.major.width": 0.6,
+    "pdf.fonttype": 42,
+    "ps.fonttype": 42,
+    "svg.hashsalt": "stt",
+    "savefig.dpi": DPI,
+}
+
+# Okabe-Ito colours: distinguishable with colour-vision deficiencies and in greyscale.
+METHOD_COLORS = {"proposed": "#0072B2", "das": "#D55E00", "proposed-saturated": "#009E73"}
+_EXTRA_COLORS = ("#CC79A7", "#E69F00", "#56B4E9", "#000000")
+DEFAULT_LABELS = {"proposed": "Proposed", "das": "Das et al.", "proposed-saturated": "Proposed (saturated)"}
+
+_EXIT_STYLE = {"marker": "x", "color": "red", "markersize": 6, "markeredgewidth": 1.4, "linestyle": "none", "zorder": 6}
+_LIMIT_STYLE = {"color": "0.25", "linestyle": "--", "linewidth": 0.8, "zorder": 1}
+_INPUT_STYLES = ("-", ":")
+_N_FOOTPRINT_BOXES = 300
+_N_CURVE_POINTS = 600
+_PLANE_GRID_STEP = 0.01  # m; resolution of the rasterized tube footprint
+
+
+# ----------------------------------------------------------------------------- helpers
+
+
+def _colors(names: Sequence[str]) -> dict[str, str]:
+    """A fixed colour per method: the known methods' own, others from a fixed cycle."""
+    extra = itertools.cycle(_EXTRA_COLORS)
+    return {n: METHOD_COLORS[n] if n in METHOD_COLORS else next(extra) for n in names}
+
+
+def _label(name: str, labels: Mapping[str, str] | None) -> str:
+    if labels and name in labels:
+        return labels[name]
+    return DEFAULT_LABELS.get(name, name)
+
+
+def _save(fig, *, out_pdf, out_png) -> None:
+    """Write ``fig`` atomically as PDF and/or PNG with fixed dpi and timestamp-free metadata."""
+    for path, fmt, meta in ((out_pdf, "pdf", PDF_METADATA), (out_png, "png", PNG_METADATA)):
+        if path is None:
+            continue
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, format=fmt, dpi=DPI, metadata=meta)
+
+
+def _exit_rows(log) -> list[tuple[float, int]]:
+    """``(t_exit, row)`` per tube exit: ``row`` is the last logged sample at or before it."""
+    out = []
+    for ev in log.events:
+        if ev.get("kind") != "tube_exit":
+            continue
+        row = int(np.searchsorted(log.t, ev["t"], side="right")) - 1
+        if row >= 0:
+            out.append((float(ev["t"]), row))
+    return out
+
+
+def polytope_vertices(poly: Polytope, *, clip: Box | None = None, tol: float = 1e-9) -> np.ndarray:
+    """Vertices of a 2-D H-polytope ``{x : A x <= b}``, counter-clockwise, shape ``(k, 2)``.
+
+    Every pair of faces is intersected and the feasible points are kept. ``clip`` adds the
+    faces of a box, so that unbounded polytopes can be drawn inside the plot limits. An
+    empty intersection gives an array of shape ``(0, 2)``.
+    """
+    if poly.dim != 2:
+        raise ValueError(f"{poly.name}: can only draw 2-D polytopes, this one has {poly.dim} axes")
+    a, b = poly.A_array, poly.b_array
+    if clip is not None:
+        box = clip.as_polytope()
+        a, b = np.vstack([a, box.A_array]), np.concatenate([b, box.b_array])
+    points = []
+    for i, j in itertools.combinations(range(len(b)), 2):
+        pair = a[[i, j]]
+        if abs(np.linalg.det(pair)) < 1e-12:
+            continue
+        v = np.linalg.solve(pair, b[[i, j]])
+        if np.all(a @ v <= b + tol * (1.0 + np.abs(b))):
+            points.append(v)
+    if len(points) < 3:
+        return np.zeros((0, 2))
+    pts = np.unique(np.round(np.array(points), 12), axis=0)
+    mid = pts.mean(axis=0)
+    return pts[np.argsort(np.arctan2(pts[:, 1] - mid[1], pts[:, 0] - mid[0]))]
+
+
+# ----------------------------------------------------------------------------- Fig. 1 (a)
+
+
+def _plane_limits(task, tubes: Mapping[str, object]) -> Box:
+    """The task's workspace, or (without one) a margin around every set and tube."""
+    if task.workspace is not None:
+        return task.workspace
+    lo = np.minimum(task.start.lower, task.target.lower)
+    hi = np.maximum(task.start.upper, task.target.upper)
+    for tube in tubes.values():
+        t = np.linspace(0.0, tube.t_c, _N_FOOTPRINT_BOXES)
+        lo, hi = np.minimum(lo, tube.lower(t).min(axis=1)), np.maximum(hi, tube.upper(t).max(axis=1))
+    margin = 0.1 * float(np.max(hi - lo))
+    return Box(tuple(lo - margin), tuple(hi + margin), name="plot limits")
+
+
+def _footprint_mask(tube, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+    """Grid cells (centres ``xs``, ``ys``) covered by some box ``c(t) +- w(t)``, ``t`` in ``[0, t_c]``."""
+    t = np.linspace(0.0, tube.t_c, _N_FOOTPRINT_BOXES)
+    lo, hi = tube.lower(t), tube.upper(t)
+    mask = np.zeros((ys.size, xs.size), dtype=bool)
+    for k in range(t.size):
+        i0, i1 = np.searchsorted(xs, lo[0, k]), np.searchsorted(xs, hi[0, k], side="right")
+        j0, j1 = np.searchsorted(ys, lo[1, k]), np.searchsorted(ys, hi[1, k], side="right")
+        mask[j0:j1, i0:i1] = True
+    return mask
+
+
+def _draw_set(ax, box: Box, text: str, *, color: str, limits: Box) -> None:
+    ax.add_patch(Rectangle(box.lower, *(2 * box.half_width), facecolor=color, edgecolor="0.2", linewidth=0.7, zorder=1))
+    # Label on the side facing away from the plane's centre, where tubes rarely pass.
+    right = box.center[0] > limits.center[0]
+    x = box.upper[0] + 0.06 if right else box.lower[0] - 0.06
+    ax.text(x, box.center[1], text, ha="left" if right else "right", va="center", fontsize=9, zorder=7)
+
+
+def _plane(ax, task, tubes, logs, colors, labels) -> None:
+    """Fig. 1(a): sets, obstacles, tube footprints, trajectories and tube exits."""
+    limits = _plane_limits(task, tubes)
+    for obs in task.obstacles:
+        verts = polytope_vertices(obs, clip=limits)
+        if len(verts):
+            ax.add_patch(Polygon(verts, closed=True, facecolor="0.72", edgecolor="0.3", linewidth=0.7, zorder=2))
+    _draw_set(ax, task.start, r"$\mathbf{S}$", color="#B8E186", limits=limits)
+    _draw_set(ax, task.target, r"$\mathbf{T}$", color="#FDD49E", limits=limits)
+
+    xs = np.arange(limits.lower[0], limits.upper[0] + _PLANE_GRID_STEP / 2, _PLANE_GRID_STEP)
+    ys = np.arange(limits.lower[1], limits.upper[1] + _PLANE_GRID_STEP / 2, _PLANE_GRID_STEP)
+    handles = {}
+    for name, tube in tubes.items():
+        mask = _footprint_mask(tube, xs, ys).astype(float)
+        ax.contourf(xs, ys, mask, levels=[0.5, 1.5], colors=[colors[name]], alpha=0.18, zorder=3)
+        ax.contour(xs, ys, mask, levels=[0.5], colors=[colors[name]], linewidths=0.6, zorder=3)
+        handles[name] = [Patch(facecolor=colors[name], alpha=0.3, edgecolor=colors[name], linewidth=0.6)]
+    for name, log in logs.items():
+        style = "--" if log.saturated else "-"
+        (line,) = ax.plot(log.y[:, 0], log.y[:, 1], style, color=colors[name], linewidth=1.0, zorder=4)
+        handles.setdefault(name, []).append(line)
+        for _, row in _exit_rows(log):
+            ax.plot(log.y[row, 0], log.y[row, 1], **_EXIT_STYLE)
+
+    legend_handles = [tuple(h) for h in handles.values()]
+    legend_labels = [_label(n, labels) for n in handles]
+    legend_handles.append(Patch(facecolor="0.72", edgecolor="0.3", linewidth=0.7))
+    legend_labels.append("obstacle")
+    if any(_exit_rows(log) for log in logs.values()):
+        legend_handles.append(Line2D([], [], **_EXIT_STYLE))
+        legend_labels.append("tube exit")
+    ax.legend(legend_handles, legend_labels, loc="upper left", handler_map={tuple: HandlerTuple(ndivide=None)})
+    ax.set_xlim(limits.lower[0], limits.upper[0])
+    ax.set_ylim(limits.lower[1], limits.upper[1])
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel(r"$y_1$ (m)")
+    ax.set_ylabel(r"$y_2$ (m)")
+    ax.set_title("(a)", loc="left")
+
+
+# ----------------------------------------------------------------------------- Fig. 1 (b)
+
+
+def _axis_panel(ax, axis: int, tubes, logs, colors) -> None:
+    """Fig. 1(b): tube bounds ``c_i -+ w_i`` and the output ``y_i`` against time."""
+    for name, tube in tubes.items():
+        t = np.linspace(0.0, tube.t_c, _N_CURVE_POINTS)
+        lo, hi = tube.lower(t)[axis], tube.upper(t)[axis]
+        ax.fill_between(t, lo, hi, color=colors[name], alpha=0.15, linewidth=0, zorder=1)
+        ax.plot(t, lo, color=colors[name], linewidth=0.6, zorder=2)
+        ax.plot(t, hi, color=colors[name], linewidth=0.6, zorder=2)
+    for name, log in logs.items():
+        ax.plot(log.t, log.y[:, axis], "--" if log.saturated else "-", color=colors[name], linewidth=1.0, zorder=3)
+        for t_exit, row in _exit_rows(log):
+            ax.plot(t_exit, log.y[row, axis], **_EXIT_STYLE)
+    ax.set_ylabel(rf"$y_{axis + 1}$ (m)")
+
+
+def _draw_limits(ax, u_max: np.ndarray) -> None:
+    for v in np.unique(u_max):
+        ax.axhline(v, **_LIMIT_STYLE)
+        ax.axhline(-v, **_LIMIT_STYLE)
+
+
+def _input_panel(ax, logs, colors, u_max: np.ndarray) -> None:
+    """Fig. 1(b): ``u_1`` (solid) and ``u_2`` (dotted) of every log against ``+-u_max``."""
+    _draw_limits(ax, u_max)
+    for name, log in logs.items():
+        width = 0.8 if log.saturated else 1.0
+        for i in range(log.u.shape[1]):
+            ax.plot(log.t, log.u[:, i], _INPUT_STYLES[i % 2], color=colors[name], linewidth=width, zorder=3)
+        for t_exit, row in _exit_rows(log):
+            ax.plot([t_exit] * log.u.shape[1], log.u[row], **_EXIT_STYLE)
+    keys = [Line2D([], [], color="0.1", linestyle=_INPUT_STYLES[i % 2]) for i in range(u_max.size)]
+    keys.append(Line2D([], [], **_LIMIT_STYLE))
+    names = [rf"$u_{i + 1}$" for i in range(u_max.size)] + [r"$\pm u_{max}$"]
+    ax.legend(keys, names, loc="center right", bbox_to_anchor=(1.0, 0.3), ncol=len(names))
+    ax.set_ylabel(r"$u$ (m/s)")
+
+
+def fig1(
+    task,
+    tubes: Mapping[str, object],
+    logs: Mapping[str, object],
+    *,
+    u_max,
+    out_pdf,
+    out_png,
+    labels: Mapping[str, str] | None = None,
+) -> None:
+    """Render the paper's Fig. 1 to ``out_pdf`` and ``out_png``.
+
+    ``tubes`` and ``logs`` are keyed by method (``"proposed"``, ``"das"``); ``logs`` may
+    also hold ``"proposed-saturated"``. ``u_max`` is a scalar or one limit per axis.
+    """
+    if task.m != 2:
+        raise ValueError(f"fig1: draws a 2-D output plane, the task has {task.m} axes")
+    colors = _colors(list(dict.fromkeys([*tubes, *logs])))
+    limit = as_axis_vector(u_max, "u_max", task.m)
+    t_end = max([task.t_c, *(tube.t_c for tube in tubes.values())])
+    with matplotlib.rc_context(STYLE):
+        fig = Figure(figsize=(COLUMN_WIDTH_IN, 6.4), layout="constrained")
+        grid = fig.add_gridspec(4, 1, height_ratios=(3.3, 1.0, 1.0, 1.15))
+        _plane(fig.add_subplot(grid[0]), task, tubes, logs, colors, labels)
+        time_axes = [fig.add_subplot(grid[k]) for k in (1, 2, 3)]
+        for axis, ax in enumerate(time_axes[:2]):
+            _axis_panel(ax, axis, tubes, logs, colors)
+        _input_panel(time_axes[2], logs, colors, limit)
+        for ax in time_axes:
+            ax.set_xlim(0.0, t_end)
+        for ax in time_axes[:2]:
+            ax.tick_params(labelbottom=False)
+        time_axes[0].set_title("(b)", loc="left")
+        time_axes[2].set_xlabel(r"$t$ (s)")
+        fig.align_ylabels(time_axes)
+        _save(fig, out_pdf=out_pdf, out_png=out_png)
+
+
+# ----------------------------------------------------------------------------- Fig. 2
+
+
+def _mark_peak(ax, t: np.ndarray, u: np.ndarray, *, color: str) -> float | None:
+    """Mark ``max |u|`` with a dot; return its value (``None`` for an empty log)."""
+    if u.size == 0:
+        return None
+    k = int(np.argmax(np.abs(u)))
+    ax.plot(t[k], u[k], "o", color=color, markersize=3.5, zorder=5)
+    return float(abs(u[k]))
+
+
+def fig2(logs: Mapping[str, object], *, u_max, out_pdf, out_png, labels: Mapping[str, str] | None = None) -> None:
+    """Render the paper's Fig. 2: each method's unsaturated ``u_1``, ``u_2`` against ``+-u_max``.
+
+    Each axis's legend gives every method's peak ``|u_i|``, marked by a dot on its curve.
+    Saturated logs are left out: the figure compares the raw demand of the tubes.
+    """
+    raw = {name: log for name, log in logs.items() if not log.saturated}
+    if not raw:
+        raise ValueError("fig2: needs at least one unsaturated log (the comparison is of the raw demand)")
+    m = next(iter(raw.values())).u.shape[1]
+    limit = as_axis_vector(u_max, "u_max", m)
+    colors = _colors(list(raw))
+    with matplotlib.rc_context(STYLE):
+        fig = Figure(figsize=(COLUMN_WIDTH_IN, 1.45 * m + 0.45), layout="constrained")
+        axes = fig.subplots(m, 1, sharex=True, squeeze=False)[:, 0]
+        for i, ax in enumerate(axes):
+            _draw_limits(ax, limit[i : i + 1])
+            for name, log in raw.items():
+                (line,) = ax.plot(log.t, log.u[:, i], color=colors[name], zorder=3)
+                peak = _mark_peak(ax, log.t, log.u[:, i], color=colors[name])
+                text = _label(name, labels) if peak is None else f"{_label(name, labels)}: peak {peak:.3f}"
+                line.set_label(text)
+                for t_exit, row in _exit_rows(log):
+                    ax.plot(t_exit, log.u[row, i], **_EXIT_STYLE)
+            handles, names = ax.get_legend_handles_labels()
+            ax.legend([*handles, Line2D([], [], **_LIMIT_STYLE)], [*names, rf"$\pm u_{{{i + 1},max}}$"], loc="best")
+            ax.set_ylabel(rf"$u_{i + 1}$ (m/s)")
+            ax.set_xlim(left=0.0)
+        axes[-1].set_xlabel(r"$t$ (s)")
+        fig.align_ylabels(axes)
+        _save(fig, out_pdf=out_pdf, out_png=out_png)
+
+
+# ----------------------------------------------------------------------------- sweeps
+
+
+def sweep_plot(summary, *, x: str, ys: Sequence[str], hue: str = "method", out_png, out_pdf=None, title: str = "") -> None:
+    """One subplot per column in ``ys`` against ``x``, one line (with markers) per ``hue`` value."""
+    missing = [c for c in (x, hue, *ys) if c not in summary.columns]
+    if missing:
+        raise ValueError(f"sweep_plot: summary has no column(s) {missing}; it has {list(summary.columns)}")
+    if not ys:
+        raise ValueError("sweep_plot: ys is empty")
+    groups = sorted(summary[hue].unique(), key=str)
+    colors = _colors([str(g) for g in groups])
+    with matplotlib.rc_context(STYLE):
+        fig = Figure(figsize=(COLUMN_WIDTH_IN, 1.5 * len(ys) + 0.5), layout="constrained")
+        axes = fig.subplots(len(ys), 1, sharex=True, squeeze=False)[:, 0]
+        for ax, y in zip(axes, ys, strict=True):
+            for g in groups:
+                part = summary[summary[hue] == g].sort_values(x, kind="mergesort")
+                ax.plot(part[x], part[y], "o-", color=colors[str(g)], markersize=3, label=_label(str(g), None))
+            ax.set_ylabel(y)
+            ax.margins(x=0.05)  # keep the end markers whole
+        axes[0].legend(loc="best")
+        axes[-1].set_xlabel(x)
+        if title:
+            fig.suptitle(title)
+        fig.align_ylabels(axes)
+        _save(fig, out_pdf=out_pdf, out_png=out_png)

@@ -1,0 +1,219 @@
+"""Tests for stt.plotting (Fig. 1, Fig. 2, sweep plots) and stt.report (Table tab:comp).
+
+The logs are real closed-loop runs: the paper's published tube (Section Result) and a
+wiggly monomial-bounds tube through the same start and target, standing in for the
+Das et al. baseline.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import struct
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from stt.control import PPController
+from stt.plotting import fig1, fig2, polytope_vertices, sweep_plot
+from stt.report import TABLE_ROWS, parse_table_tex, table_tex
+from stt.simulate import SimulationOptions, simulate
+from stt.task import Box, Polytope, task_from_config
+from stt.tube import BernsteinTube, MonomialBoundsTube
+
+CONFIG = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
+PUBLISHED_C = [
+    [1.500, 1.554, 1.928, 2.581, 3.219, 3.694, 4.196, 5.000],
+    [0.500, 1.315, 1.956, 2.528, 3.288, 4.251, 4.988, 5.000],
+]
+OPTIONS = SimulationOptions(dt=0.001, control_period=0.025, initial_state=(1.5, 0.5, 0.0))
+U_MAX = 1.0
+
+
+def _wiggly_tube() -> MonomialBoundsTube:
+    """Centre ``start + (target - start) tau + a tau(1-tau)(1-2tau) + b tau(1-tau)``, half-width 0.3.
+
+    Starts at (1.5, 0.5), ends at (5, 5) and clears both obstacles of config.yaml.
+    """
+    centre = np.array([[1.5, 2.5, -3.0, 4.0], [0.5, 6.5, -8.0, 6.0]])
+    half = np.array([[0.3, 0.0, 0.0, 0.0]] * 2)
+    return MonomialBoundsTube(centre - half, centre + half, 7.5)
+
+
+@pytest.fixture(scope="module")
+def task():
+    return task_from_config(yaml.safe_load(CONFIG.read_text()))
+
+
+@pytest.fixture(scope="module")
+def tubes():
+    return {"proposed": BernsteinTube(PUBLISHED_C, np.full((2, 8), 0.4), 7.5), "das": _wiggly_tube()}
+
+
+@pytest.fixture(scope="module")
+def logs(tubes):
+    raw = PPController((1.5, 1.5), (U_MAX, U_MAX))
+    sat = PPController((1.5, 1.5), (U_MAX, U_MAX), saturated=True)
+    return {
+        "proposed": simulate(tubes["proposed"], raw, OPTIONS),
+        "das": simulate(tubes["das"], raw, OPTIONS),
+        "proposed-saturated": simulate(tubes["proposed"], sat, OPTIONS),
+    }
+
+
+@pytest.fixture(scope="module")
+def exit_log(tubes):
+    """A saturated run whose 0.6 m/s cannot keep up with the wiggly tube: it stops early."""
+    return simulate(tubes["das"], PPController((1.5, 1.5), (0.6, 0.6), saturated=True), OPTIONS)
+
+
+def _render_fig1(out: Path, task, tubes, logs) -> tuple[Path, Path]:
+    pdf, png = out / "fig1.pdf", out / "fig1.png"
+    fig1(task, tubes, logs, u_max=U_MAX, out_pdf=pdf, out_png=png)
+    return pdf, png
+
+
+def _render_fig2(out: Path, logs) -> tuple[Path, Path]:
+    pdf, png = out / "fig2.pdf", out / "fig2.png"
+    fig2({k: logs[k] for k in ("proposed", "das")}, u_max=U_MAX, out_pdf=pdf, out_png=png)
+    return pdf, png
+
+
+@pytest.fixture(scope="module")
+def rendered(tmp_path_factory, task, tubes, logs):
+    out = tmp_path_factory.mktemp("figures")
+    return {"fig1": _render_fig1(out, task, tubes, logs), "fig2": _render_fig2(out, logs)}
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    return struct.unpack(">II", data[16:24])
+
+
+def _assert_pdf_and_png(pdf: Path, png: Path) -> None:
+    assert pdf.read_bytes()[:5] == b"%PDF-" and pdf.stat().st_size > 1000
+    assert png.stat().st_size > 1000
+    _png_size(png)
+
+
+# ----------------------------------------------------------------------------- figures
+
+
+@pytest.mark.parametrize("name", ["fig1", "fig2"])
+def test_figure_writes_pdf_and_png_atomically(rendered, name):
+    pdf, png = rendered[name]
+    _assert_pdf_and_png(pdf, png)
+    assert not [p.name for p in pdf.parent.iterdir() if p.name.startswith(".")], "temporary files left behind"
+
+
+def test_fig1_has_fixed_column_width_size(rendered):
+    assert _png_size(rendered["fig1"][1]) == (700, 1280)  # 3.5 in x 6.4 in at 200 dpi
+
+
+def test_fig1_is_byte_identical_across_renders(tmp_path, rendered, task, tubes, logs):
+    for first, second in zip(rendered["fig1"], _render_fig1(tmp_path, task, tubes, logs), strict=True):
+        assert first.read_bytes() == second.read_bytes(), first.name
+
+
+def test_fig2_is_byte_identical_across_renders(tmp_path, rendered, logs):
+    for first, second in zip(rendered["fig2"], _render_fig2(tmp_path, logs), strict=True):
+        assert first.read_bytes() == second.read_bytes(), first.name
+
+
+def test_figures_render_a_log_that_left_its_tube(tmp_path, task, tubes, logs, exit_log):
+    assert exit_log.status == "tube_exit"
+    assert 0 < exit_log.t.size < logs["das"].t.size
+    with_exit = {"proposed": logs["proposed"], "das": exit_log}
+    _assert_pdf_and_png(*_render_fig1(tmp_path, task, tubes, with_exit))
+    # fig2 leaves saturated logs out, so cut an unsaturated log short the way simulate() does.
+    full = logs["das"]
+    fields = {k: getattr(full, k)[:40] for k in ("t", "x", "y", "u", "e", "c", "w")}
+    short = dataclasses.replace(full, **fields, events=[{"t": 0.99, "axis": 1, "kind": "tube_exit", "e": -1.0}])
+    _assert_pdf_and_png(*_render_fig2(tmp_path, {"proposed": logs["proposed"], "das": short}))
+
+
+def test_fig2_needs_an_unsaturated_log(tmp_path, logs):
+    with pytest.raises(ValueError, match="unsaturated"):
+        fig2({"s": logs["proposed-saturated"]}, u_max=U_MAX, out_pdf=tmp_path / "a.pdf", out_png=tmp_path / "a.png")
+
+
+def test_sweep_plot_writes_png_and_pdf(tmp_path):
+    summary = pd.DataFrame(
+        {"method": ["das", "proposed"] * 3, "K": [1.0, 1.0, 1.5, 1.5, 2.0, 2.0], "peak": [1.2, 0.7, 1.3, 0.8, 1.5, 0.9]}
+    )
+    png, pdf = tmp_path / "s.png", tmp_path / "s.pdf"
+    sweep_plot(summary, x="K", ys=["peak"], out_png=png, out_pdf=pdf, title="gain sweep")
+    _assert_pdf_and_png(pdf, png)
+    with pytest.raises(ValueError, match="nope"):
+        sweep_plot(summary, x="K", ys=["nope"], out_png=png)
+
+
+def test_polytope_vertices_box_triangle_and_clip():
+    box = polytope_vertices(Polytope.from_box((3.5, 1.7), (4.3, 2.7)))
+    assert sorted(map(tuple, np.round(box, 9))) == [(3.5, 1.7), (3.5, 2.7), (4.3, 1.7), (4.3, 2.7)]
+    tri = polytope_vertices(Polytope(((-1.0, 0.0), (0.0, -1.0), (1.0, 1.0)), (0.0, 0.0, 1.0)))
+    assert sorted(map(tuple, np.round(tri, 9))) == [(0.0, 0.0), (0.0, 1.0), (1.0, 0.0)]
+    (ax, ay), (bx, by) = tri[1] - tri[0], tri[2] - tri[1]
+    assert ax * by - ay * bx > 0  # counter-clockwise
+    half_plane = Polytope(((1.0, 0.0),), (1.0,))
+    clipped = polytope_vertices(half_plane, clip=Box((0.0, 0.0), (6.0, 6.0)))
+    assert sorted(map(tuple, np.round(clipped, 9))) == [(0.0, 0.0), (0.0, 6.0), (1.0, 0.0), (1.0, 6.0)]
+    assert polytope_vertices(Polytope(((1.0, 0.0),), (-1.0,)), clip=Box((0.0, 0.0), (6.0, 6.0))).shape == (0, 2)
+
+
+# ----------------------------------------------------------------------------- table
+
+
+def _effort(logs: dict) -> pd.DataFrame:
+    rows = []
+    for method in ("proposed", "das"):
+        log = logs[method]
+        for i in range(log.u.shape[1]):
+            u = log.u[:, i]
+            rows.append(
+                {
+                    "method": method,
+                    "input": f"u{i + 1}",
+                    "u_min": float(u.min()),
+                    "u_max": float(u.max()),
+                    "sum_sq": float(np.sum(u**2)),
+                    "int_sq_dt": float(np.sum(u**2) * OPTIONS.control_period),
+                    "status": log.status,
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def test_table_round_trips_to_the_effort_numbers(logs):
+    effort = _effort(logs)
+    text = table_tex(effort)
+    assert text == table_tex(effort)  # deterministic
+    assert r"\usepackage{booktabs,multirow}" in text.splitlines()[1]
+    assert r"\multirow{3}{*}{$u_{1}$}" in text and r"\textit{Das et al.}" in text
+    parsed = parse_table_tex(text)
+    assert len(parsed) == 2 * len(TABLE_ROWS) * 2
+    for rec in effort.itertuples():
+        for row in TABLE_ROWS:
+            assert parsed[(rec.input, row, rec.method)] == pytest.approx(round(getattr(rec, row), 3), abs=1e-12)
+    assert "-0.000" not in text  # u_min of these runs is -0.0
+
+
+def test_table_flags_runs_that_did_not_complete(logs):
+    effort = _effort(logs)
+    effort.loc[effort["method"] == "das", "status"] = "tube_exit"
+    effort.loc[0, "u_min"] = -0.0204
+    text = table_tex(effort)
+    assert r"$-0.020^\dagger$" not in text and r"$-0.020$" in text  # proposed is not flagged
+    assert r"tube\_exit" in text
+    parsed = parse_table_tex(text)
+    assert parsed[("u1", "u_min", "proposed")] == pytest.approx(-0.020)
+    assert parsed[("u2", "u_max", "das")] == pytest.approx(round(effort.loc[3, "u_max"], 3))
+
+
+def test_table_rejects_missing_rows(logs):
+    effort = _effort(logs)
+    with pytest.raises(ValueError, match="no row for method 'das', input 'u2'"):
+        table_tex(effort[~((effort["method"] == "das") & (effort["input"] == "u2"))])
