@@ -1,0 +1,39 @@
+# Two commands on a fresh machine (Python >= 3.11 on PATH as python3):
+#   make artifacts   set up .venv and regenerate every artifact with snakemake -j2
+#   make test        set up .venv if missing and run the test suite
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+PIP_VERSION := 26.3
+
+.PHONY: artifacts test venv lint bench clean lock
+
+venv: $(STAMP)
+
+$(STAMP): pyproject.toml constraints.txt
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "Python >= 3.11 is required (set PYTHON=...)")'
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check pip==$(PIP_VERSION)
+	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[workflow,test]"
+	touch $(STAMP)
+
+artifacts: $(STAMP)
+	$(BIN)/snakemake -j2
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/snakemake --lint
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/synthesis.py
+	$(BIN)/python benchmarks/workflow.py
+
+lock: $(STAMP)
+	$(BIN)/python -m pip freeze --exclude-editable > constraints.txt.new && mv constraints.txt.new constraints.txt
+
+clean:
+	rm -rf results paper_figures .snakemake

@@ -1,0 +1,21 @@
+# Regenerates every artifact of Patra & Krishna, "Actuator-Aware Spatiotemporal Tube
+# Synthesis for Temporal Reach-Avoid-Stay Tasks", from one config.
+#   snakemake -j2                                   # the paper run
+#   snakemake -j2 --configfile config/sweeps/u_max.yaml   # a sweep (see README)
+from snakemake.utils import min_version
+
+min_version("9.0")
+
+configfile: "config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/synthesis.smk"
+include: "workflow/rules/simulation.smk"
+include: "workflow/rules/report.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        paper_artifacts(),

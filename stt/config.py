@@ -1,0 +1,150 @@
+"""The config boundary: YAML in, a validated plain dict with defaults out.
+
+Two layers, both run before any job starts:
+
+1. the JSON Schema ``stt/schemas/config.schema.yaml`` (also at
+   ``workflow/schemas/config.schema.yaml`` for Snakemake): types, ranges, unknown keys,
+   defaults;
+2. the semantic checks of the problem dataclasses (:mod:`stt.task`, the options of each
+   method, the simulation options), which know e.g. that ``y(0)`` must lie in ``S``.
+
+Every message starts with the dotted key that is wrong (``controller.K[0]: ...``).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+import jsonschema
+import yaml
+
+__all__ = ["ConfigError", "load_config", "validate_config", "schema", "key_path"]
+
+
+class ConfigError(ValueError):
+    """An invalid config; the message names the key and the file."""
+
+
+def schema() -> dict:
+    text = resources.files("stt").joinpath("schemas/config.schema.yaml").read_text()
+    return yaml.safe_load(text)
+
+
+def key_path(parts) -> str:
+    out = ""
+    for p in parts:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out or "<top level>"
+
+
+def _with_defaults(validator_class):
+    validate_properties = validator_class.VALIDATORS["properties"]
+
+    def set_defaults(validator, properties, instance, schema_):
+        if isinstance(instance, dict):
+            for name, sub in properties.items():
+                if "default" in sub and name not in instance:
+                    instance[name] = copy.deepcopy(sub["default"])
+        yield from validate_properties(validator, properties, instance, schema_)
+
+    return jsonschema.validators.extend(validator_class, {"properties": set_defaults})
+
+
+_Validator = _with_defaults(jsonschema.Draft7Validator)
+
+
+def _non_finite(obj, parts=()):
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return parts
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            found = _non_finite(v, parts + (k,))
+            if found is not None:
+                return found
+    if isinstance(obj, list):
+        for i, v in enumerate(obj):
+            found = _non_finite(v, parts + (i,))
+            if found is not None:
+                return found
+    return None
+
+
+def _describe(error: jsonschema.ValidationError) -> str:
+    where = key_path(error.absolute_path)
+    if error.validator == "additionalProperties":
+        extra = sorted(set(error.instance) - set(error.schema.get("properties", {})))
+        name = key_path(list(error.absolute_path) + [extra[0]]) if extra else where
+        return f"{name}: unknown key (allowed here: {', '.join(sorted(error.schema.get('properties', {})))})"
+    if error.validator == "required":
+        missing = [r for r in error.validator_value if r not in error.instance]
+        return f"{key_path(list(error.absolute_path) + [missing[0]])}: required key is missing"
+    if error.validator == "oneOf" and where.startswith("task.obstacles"):
+        return f"{where}: an obstacle needs either lower and upper (a box) or A and b (a polytope)"
+    return f"{where}: {error.message}"
+
+
+def validate_config(config: Mapping[str, Any], *, source: str = "config") -> dict:
+    """Return a validated deep copy of ``config`` with defaults filled in.
+
+    Raises :class:`ConfigError` naming the first offending key.
+    """
+    cfg = copy.deepcopy(dict(config))
+    bad = _non_finite(cfg)
+    if bad is not None:
+        raise ConfigError(f"{source}: {key_path(bad)}: must be a finite number (NaN and infinity are refused)")
+    errors = sorted(_Validator(schema()).iter_errors(cfg), key=lambda e: (len(list(e.absolute_path)), str(list(e.absolute_path))))
+    if errors:
+        raise ConfigError(f"{source}: {_describe(errors[0])}")
+    try:
+        _semantic_checks(cfg)
+    except ValueError as exc:
+        raise ConfigError(f"{source}: {exc}") from None
+    return cfg
+
+
+def _semantic_checks(cfg: dict) -> None:
+    # Imported here: the checks live with the dataclasses they build.
+    from .baseline import das_options_from_config
+    from .simulate import controller_from_config, simulation_options_from_config
+    from .synthesis import proposed_options_from_config
+    from .task import system_bounds_from_config, task_from_config
+
+    task = task_from_config(cfg)
+    m = task.m
+    system_bounds_from_config(cfg, m)
+    controller_from_config(cfg, m)
+    proposed_options_from_config(cfg)
+    das = das_options_from_config(cfg)
+    if das.sample_dt > task.t_c:
+        raise ValueError(f"synthesis.das.sample_dt: {das.sample_dt} exceeds task.t_c = {task.t_c}")
+    if cfg["synthesis"]["proposed"]["sample_dt"] > task.t_c:
+        raise ValueError("synthesis.proposed.sample_dt: exceeds task.t_c")
+    sim = simulation_options_from_config(cfg, m)
+    y_init = sim.initial_state[:m]
+    if not task.start.contains_point(y_init):
+        raise ValueError(f"simulation.initial_state: the output {list(y_init)} is not inside task.start_set")
+    w_min = cfg["synthesis"]["proposed"]["w_min"]
+    if any(2 * w_min > hi - lo + 1e-9 for lo, hi in zip(task.target.lower, task.target.upper)):
+        raise ValueError(f"synthesis.proposed.w_min: a tube of half-width {w_min} cannot fit in task.target_set")
+    if any(2 * w_min > hi - lo + 1e-9 for lo, hi in zip(task.start.lower, task.start.upper)):
+        raise ValueError(f"synthesis.proposed.w_min: a tube of half-width {w_min} cannot fit in task.start_set")
+
+
+def load_config(path, *, overrides: Mapping[str, Any] | None = None) -> dict:
+    """Read a YAML config file, apply shallow ``overrides`` and validate it."""
+    p = Path(path)
+    try:
+        raw = yaml.safe_load(p.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"{p}: config file does not exist") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{p}: not valid YAML ({exc})") from None
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{p}: the config must be a mapping at the top level")
+    if overrides:
+        raw.update(overrides)
+    return validate_config(raw, source=str(p))

@@ -1,0 +1,149 @@
+$schema: "http://json-schema.org/draft-07/schema#"
+title: stt workflow configuration
+description: >
+  One config drives every artifact. Unknown keys are refused; missing optional
+  keys take the defaults below. Per-axis quantities are lists, one entry per output.
+type: object
+additionalProperties: false
+required: [task, system, controller, synthesis, simulation]
+definitions:
+  positive: {type: number, exclusiveMinimum: 0}
+  nonneg: {type: number, minimum: 0}
+  vector: {type: array, items: {type: number}, minItems: 1}
+  posvector: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+  nonnegvector: {type: array, items: {type: number, minimum: 0}, minItems: 1}
+  box:
+    type: object
+    additionalProperties: false
+    required: [lower, upper]
+    properties:
+      lower: {$ref: "#/definitions/vector"}
+      upper: {$ref: "#/definitions/vector"}
+  obstacle:
+    type: object
+    additionalProperties: false
+    required: [name]
+    properties:
+      name: {type: string, minLength: 1}
+      lower: {$ref: "#/definitions/vector"}
+      upper: {$ref: "#/definitions/vector"}
+      A: {type: array, items: {$ref: "#/definitions/vector"}, minItems: 1}
+      b: {$ref: "#/definitions/vector"}
+    oneOf:
+      - required: [lower, upper]
+      - required: [A, b]
+properties:
+  run:
+    description: results/<run>/ holds this run's outputs.
+    type: string
+    pattern: "^[A-Za-z0-9_.-]+$"
+    default: paper
+  methods:
+    type: array
+    items: {type: string, enum: [proposed, das]}
+    minItems: 1
+    uniqueItems: true
+    default: [proposed, das]
+  reference:
+    description: The paper's published numbers (tube control points and effort table).
+    type: string
+    default: reference/paper_published.json
+  task:
+    type: object
+    additionalProperties: false
+    required: [t_c, start_set, target_set]
+    properties:
+      t_c: {$ref: "#/definitions/positive"}
+      start_set: {$ref: "#/definitions/box"}
+      target_set: {$ref: "#/definitions/box"}
+      y0: {$ref: "#/definitions/vector"}
+      workspace: {$ref: "#/definitions/box"}
+      obstacles:
+        type: array
+        items: {$ref: "#/definitions/obstacle"}
+        default: []
+  system:
+    type: object
+    additionalProperties: false
+    required: [f_up, g_up, g_low, d_up]
+    properties:
+      f_up: {$ref: "#/definitions/nonnegvector"}
+      g_up: {$ref: "#/definitions/posvector"}
+      g_low: {$ref: "#/definitions/posvector"}
+      d_up: {$ref: "#/definitions/nonnegvector"}
+      p2: {$ref: "#/definitions/nonnegvector"}
+  controller:
+    type: object
+    additionalProperties: false
+    required: [K, u_max]
+    properties:
+      K: {$ref: "#/definitions/posvector"}
+      u_max: {$ref: "#/definitions/posvector"}
+  synthesis:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      proposed:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          degree: {type: integer, minimum: 1, maximum: 30, default: 7}
+          w_min: {type: number, exclusiveMinimum: 0, default: 0.4}
+          delta: {type: number, exclusiveMinimum: 0, default: 0.01}
+          k: {type: number, exclusiveMinimum: 0, default: 20.0}
+          d_safe: {type: number, minimum: 0, default: 0.1}
+          sample_dt: {type: number, exclusiveMinimum: 0, default: 0.05}
+          alpha_mode: {type: string, enum: [paper, conservative], default: paper}
+          ipopt:
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              max_iter: {type: integer, minimum: 1, default: 3000}
+              tol: {type: number, exclusiveMinimum: 0, default: 1.0e-8}
+      das:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          degree: {type: integer, minimum: 1, maximum: 15, default: 5}
+          sample_dt: {type: number, exclusiveMinimum: 0, default: 0.5}
+          eta_min: {type: number, minimum: 0, default: 0.4}
+          eta_max: {type: number, exclusiveMinimum: 0, default: 0.8}
+          seed: {type: integer, minimum: 0, default: 0}
+          timeout_s: {type: number, exclusiveMinimum: 0, default: 120}
+  simulation:
+    type: object
+    additionalProperties: false
+    required: [initial_state]
+    properties:
+      dt: {type: number, exclusiveMinimum: 0, default: 0.001}
+      control_period: {type: number, exclusiveMinimum: 0, default: 0.025}
+      initial_state: {$ref: "#/definitions/vector"}
+      disturbance:
+        type: object
+        additionalProperties: false
+        default: {model: none}
+        properties:
+          model: {type: string, enum: [none, constant, sinusoid, random, outward], default: none}
+          value: {$ref: "#/definitions/vector"}
+          amplitude: {$ref: "#/definitions/vector"}
+          frequency_hz: {type: number, minimum: 0}
+          phase: {type: number}
+          bound: {$ref: "#/definitions/nonnegvector"}
+          seed: {type: integer, minimum: 0}
+          hold_s: {type: number, exclusiveMinimum: 0}
+  robustness:
+    description: Monte Carlo over bounded disturbances for the saturated controller.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      n_monte_carlo: {type: integer, minimum: 1, default: 200}
+      seed: {type: integer, minimum: 0, default: 0}
+      alpha_modes:
+        type: array
+        items: {type: string, enum: [paper, conservative]}
+        default: [paper, conservative]

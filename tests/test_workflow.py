@@ -1,0 +1,161 @@
+"""The Snakemake workflow end to end, in a temporary copy of the repository.
+
+Runs snakemake in a subprocess (as a user would), so these are the slowest tests.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from stt.report import parse_table_tex
+
+REPO = Path(__file__).resolve().parents[1]
+SNAKEMAKE = Path(sys.executable).with_name("snakemake")
+COPIED = ["Snakefile", "config", "workflow", "profiles", "reference"]
+
+pytestmark = pytest.mark.workflow
+
+
+def copy_repo(dest: Path) -> Path:
+    for name in COPIED:
+        src = REPO / name
+        if src.is_dir():
+            shutil.copytree(src, dest / name, symlinks=True)
+        else:
+            shutil.copy2(src, dest / name)
+    # The schema symlink points into the package; make it resolve in the copy.
+    shutil.copytree(REPO / "stt" / "schemas", dest / "stt" / "schemas")
+    return dest
+
+
+def snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess:
+    proc = subprocess.run([str(SNAKEMAKE), *args], cwd=workdir, capture_output=True, text=True, timeout=600)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{proc.stdout[-4000:]}\n{proc.stderr[-4000:]}")
+    return proc
+
+
+def planned_rules(proc: subprocess.CompletedProcess) -> set[str]:
+    """Rule names in the dry-run's job table."""
+    text = proc.stdout + proc.stderr
+    rules, in_table = set(), False
+    for line in text.splitlines():
+        parts = line.split()
+        if parts[:2] == ["job", "count"]:
+            in_table = True
+            continue
+        if in_table:
+            if len(parts) == 2 and parts[1].isdigit() and parts[0] != "total":
+                rules.add(parts[0])
+            elif parts and parts[0] == "total":
+                break
+    return rules
+
+
+@pytest.fixture(scope="module")
+def paper_run(tmp_path_factory) -> Path:
+    work = copy_repo(tmp_path_factory.mktemp("run1"))
+    snakemake(work, "-j2")
+    return work
+
+
+ARTIFACTS = [
+    "results/paper/tubes/proposed.json",
+    "results/paper/tubes/das.json",
+    "results/paper/certificates/proposed.json",
+    "results/paper/certificates/das.json",
+    "results/paper/logs/proposed.mcap",
+    "results/paper/logs/das.mcap",
+    "results/paper/logs/proposed-saturated.mcap",
+    "results/paper/effort.csv",
+    "results/paper/replay.csv",
+    "paper_figures/fig1.pdf",
+    "paper_figures/fig1.png",
+    "paper_figures/fig2.pdf",
+    "paper_figures/fig2.png",
+    "paper_figures/table.tex",
+    "paper_figures/reproduction.md",
+]
+
+
+def test_every_artifact_is_produced(paper_run):
+    missing = [a for a in ARTIFACTS if not (paper_run / a).is_file() or (paper_run / a).stat().st_size == 0]
+    assert not missing, missing
+    leftovers = [p for p in paper_run.rglob(".*.tmp")] + [p for p in paper_run.rglob(".*.json")]
+    assert not leftovers, f"temporary files left behind: {leftovers}"
+
+
+def test_effort_csv_columns_and_table_agree(paper_run):
+    effort = pd.read_csv(paper_run / "results/paper/effort.csv")
+    assert list(effort.columns[:6]) == ["method", "input", "u_min", "u_max", "sum_sq", "int_sq_dt"]
+    parsed = parse_table_tex((paper_run / "paper_figures/table.tex").read_text())
+    for row in effort.itertuples(index=False):
+        for col in ("u_min", "u_max", "sum_sq"):
+            assert parsed[(row.input, col, row.method)] == pytest.approx(round(getattr(row, col), 3), abs=5e-4)
+
+
+def test_rerun_with_nothing_changed_runs_nothing(paper_run):
+    proc = snakemake(paper_run, "-n", "-j2")
+    assert planned_rules(proc) == set(), proc.stdout
+
+
+def _override(work: Path, name: str, change) -> Path:
+    cfg = yaml.safe_load((work / "config/config.yaml").read_text())
+    change(cfg)
+    path = work / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return path
+
+
+def test_changing_the_gain_reruns_simulation_not_synthesis(paper_run):
+    path = _override(paper_run, "gain", lambda c: c["controller"].update(K=[2.0, 2.0]))
+    rules = planned_rules(snakemake(paper_run, "-n", "-j2", "--configfile", str(path)))
+    assert {"simulate", "simulate_saturated", "effort_table", "figures"} <= rules
+    assert "synthesize" not in rules and "certify" not in rules
+
+
+def test_changing_an_obstacle_reruns_everything(paper_run):
+    def move(c):
+        c["task"]["obstacles"][0]["upper"] = [4.4, 2.7]
+
+    path = _override(paper_run, "obstacle", move)
+    rules = planned_rules(snakemake(paper_run, "-n", "-j2", "--configfile", str(path)))
+    assert {"synthesize", "certify", "simulate", "simulate_saturated", "effort_table", "figures", "latex_table"} <= rules
+
+
+def test_two_clean_runs_are_byte_identical(paper_run, tmp_path):
+    work = copy_repo(tmp_path)
+    snakemake(work, "-j2")
+    for rel in ["results/paper/effort.csv", "paper_figures/table.tex", "results/paper/tubes/proposed.json",
+                "results/paper/tubes/das.json", "results/paper/logs/proposed.mcap", "results/paper/logs/das.mcap",
+                "results/paper/logs/proposed-saturated.mcap", "paper_figures/fig1.png", "paper_figures/fig2.pdf"]:
+        assert (paper_run / rel).read_bytes() == (work / rel).read_bytes(), rel
+
+
+@pytest.mark.parametrize(
+    "change, key",
+    [
+        (lambda c: c["controller"].update(K=[-1.5, 1.5]), "controller.K[0]"),
+        (lambda c: c.update(gains=[1.0]), "gains"),
+        (lambda c: c["simulation"].update(dt="fast"), "simulation.dt"),
+    ],
+)
+def test_invalid_config_is_refused_before_any_job(tmp_path, change, key):
+    work = copy_repo(tmp_path)
+    path = _override(work, "bad", change)
+    proc = snakemake(work, "-j2", "--configfile", str(path), check=False)
+    assert proc.returncode != 0
+    assert key in proc.stdout + proc.stderr
+    assert not (work / "results").exists() and not (work / "paper_figures").exists()
+
+
+def test_snakemake_lint_is_clean(paper_run):
+    proc = snakemake(paper_run, "--lint", check=False)
+    assert proc.returncode == 0, proc.stdout + proc.stderr

@@ -1,0 +1,64 @@
+# Config validation and the config subsets each rule depends on.
+#
+# Config reaches scripts only through params:, and each rule gets only the sections
+# it reads, so a changed gain reruns simulation and what follows, not synthesis.
+from stt.config import ConfigError, validate_config
+
+try:
+    config = validate_config(config, source="config (config/config.yaml and overrides)")
+except ConfigError as exc:
+    raise WorkflowError(f"invalid config, no job was run: {exc}") from None
+
+RUN = config["run"]
+RESULTS = f"results/{RUN}"
+FIGURES = "paper_figures" if RUN == "paper" else f"paper_figures/{RUN}"
+METHODS = list(config["methods"])
+
+
+wildcard_constraints:
+    method="|".join(METHODS),
+
+
+def sections(*names):
+    """The named top-level config sections (a plain dict for params:)."""
+    return {name: config[name] for name in names}
+
+
+def synthesis_params(method):
+    if method == "proposed":
+        return {
+            "task": config["task"],
+            "system": config["system"],
+            "controller": {"u_max": config["controller"]["u_max"]},
+            "synthesis": {"proposed": config["synthesis"]["proposed"]},
+        }
+    return {"task": config["task"], "synthesis": {"das": config["synthesis"]["das"]}}
+
+
+def certificate_params():
+    return {
+        "task": config["task"],
+        "system": config["system"],
+        "controller": {"u_max": config["controller"]["u_max"]},
+        "synthesis": config["synthesis"],
+    }
+
+
+def unsaturated_logs():
+    return {m: f"{RESULTS}/logs/{m}.mcap" for m in METHODS}
+
+
+def all_logs():
+    logs = unsaturated_logs()
+    if "proposed" in METHODS:
+        logs["proposed-saturated"] = f"{RESULTS}/logs/proposed-saturated.mcap"
+    return logs
+
+
+def paper_artifacts():
+    out = [f"{RESULTS}/effort.csv", f"{RESULTS}/replay.csv"]
+    out += expand(f"{RESULTS}/certificates/{{method}}.json", method=METHODS)
+    out += list(all_logs().values())
+    out += expand(f"{FIGURES}/{{name}}.{{ext}}", name=["fig1", "fig2"], ext=["pdf", "png"])
+    out += [f"{FIGURES}/table.tex", f"{FIGURES}/reproduction.md"]
+    return out

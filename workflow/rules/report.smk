@@ -1,0 +1,63 @@
+rule effort_table:
+    """min / max / sum of squares per input, computed with pandas from the MCAP logs."""
+    input:
+        **unsaturated_logs(),
+    output:
+        csv=f"{RESULTS}/effort.csv",
+    log:
+        f"{RESULTS}/jobs/effort-table.log",
+    script:
+        "../scripts/effort_table.py"
+
+
+rule figures:
+    """Fig. 1 (task, tubes, trajectories, inputs) and Fig. 2 (effort comparison)."""
+    input:
+        tubes=expand(f"{RESULTS}/tubes/{{method}}.json", method=METHODS),
+        logs=list(all_logs().values()),
+    output:
+        fig1_pdf=f"{FIGURES}/fig1.pdf",
+        fig1_png=f"{FIGURES}/fig1.png",
+        fig2_pdf=f"{FIGURES}/fig2.pdf",
+        fig2_png=f"{FIGURES}/fig2.png",
+    params:
+        methods=METHODS,
+        log_labels=list(all_logs()),
+        u_max=config["controller"]["u_max"],
+        task=sections("task"),
+    log:
+        f"{RESULTS}/jobs/figures.log",
+    script:
+        "../scripts/figures.py"
+
+
+rule latex_table:
+    """The paper's Table (booktabs) from effort.csv."""
+    input:
+        csv=f"{RESULTS}/effort.csv",
+    output:
+        tex=f"{FIGURES}/table.tex",
+    log:
+        f"{RESULTS}/jobs/latex-table.log",
+    script:
+        "../scripts/latex_table.py"
+
+
+rule reproduction_report:
+    """Every published number beside ours, and the status of each claim."""
+    input:
+        effort=f"{RESULTS}/effort.csv",
+        replay=f"{RESULTS}/replay.csv",
+        certificates=expand(f"{RESULTS}/certificates/{{method}}.json", method=METHODS),
+        tubes=expand(f"{RESULTS}/tubes/{{method}}.json", method=METHODS),
+        reference=config["reference"],
+    output:
+        md=f"{FIGURES}/reproduction.md",
+    params:
+        methods=METHODS,
+        u_max=config["controller"]["u_max"],
+        run=RUN,
+    log:
+        f"{RESULTS}/jobs/reproduction-report.log",
+    script:
+        "../scripts/reproduction_report.py"

@@ -1,0 +1,44 @@
+rule simulate:
+    """Track a tube with the unsaturated PPC (the paper's comparison) -> MCAP."""
+    input:
+        tube=f"{RESULTS}/tubes/{{method}}.json",
+    output:
+        log=f"{RESULTS}/logs/{{method}}.mcap",
+    params:
+        cfg=sections("task", "controller", "simulation"),
+        method=lambda wc: wc.method,
+        saturated=False,
+    log:
+        f"{RESULTS}/jobs/simulate-{{method}}.log",
+    script:
+        "../scripts/simulate.py"
+
+
+rule simulate_saturated:
+    """The proposed tube with the saturated PPC of eq. control_scheme."""
+    input:
+        tube=f"{RESULTS}/tubes/proposed.json",
+    output:
+        log=f"{RESULTS}/logs/proposed-saturated.mcap",
+    params:
+        cfg=sections("task", "controller", "simulation"),
+        method="proposed",
+        saturated=True,
+    log:
+        f"{RESULTS}/jobs/simulate-proposed-saturated.log",
+    script:
+        "../scripts/simulate.py"
+
+
+rule replay_published:
+    """The paper's published tube through our simulator, beside its published effort."""
+    input:
+        reference=config["reference"],
+    output:
+        table=f"{RESULTS}/replay.csv",
+    params:
+        cfg=sections("controller", "simulation"),
+    log:
+        f"{RESULTS}/jobs/replay-published.log",
+    script:
+        "../scripts/replay.py"

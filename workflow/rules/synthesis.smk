@@ -1,0 +1,25 @@
+rule synthesize:
+    """A tube per method: the paper's NLP (proposed) or the Das et al. Z3 baseline."""
+    output:
+        tube=f"{RESULTS}/tubes/{{method}}.json",
+    params:
+        cfg=lambda wc: synthesis_params(wc.method),
+        method=lambda wc: wc.method,
+    log:
+        f"{RESULTS}/jobs/synthesize-{{method}}.log",
+    script:
+        "../scripts/synthesize.py"
+
+
+rule certify:
+    """All-t certificate of a tube (hull bounds with subdivision, not samples)."""
+    input:
+        tube=f"{RESULTS}/tubes/{{method}}.json",
+    output:
+        certificate=f"{RESULTS}/certificates/{{method}}.json",
+    params:
+        cfg=certificate_params(),
+    log:
+        f"{RESULTS}/jobs/certify-{{method}}.log",
+    script:
+        "../scripts/certify.py"

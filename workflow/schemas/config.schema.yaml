@@ -1,0 +1,1 @@
+../../stt/schemas/config.schema.yaml

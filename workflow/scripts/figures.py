@@ -1,0 +1,13 @@
+from stt.mcaplog import read_log
+from stt.pipeline import logged
+from stt.plotting import fig1, fig2
+from stt.task import task_from_config
+from stt.tube import load_tube
+
+with logged(snakemake.log[0]):
+    task = task_from_config(snakemake.params.task)
+    tubes = {m: load_tube(p) for m, p in zip(snakemake.params.methods, snakemake.input.tubes)}
+    logs = {label: read_log(p)[0] for label, p in zip(snakemake.params.log_labels, snakemake.input.logs)}
+    out, u_max = snakemake.output, snakemake.params.u_max
+    fig1(task, tubes, logs, u_max=u_max, out_pdf=out.fig1_pdf, out_png=out.fig1_png)
+    fig2({m: logs[m] for m in snakemake.params.methods}, u_max=u_max, out_pdf=out.fig2_pdf, out_png=out.fig2_png)

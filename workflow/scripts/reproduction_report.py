@@ -1,0 +1,18 @@
+import pandas as pd
+
+from stt.atomic import atomic_write_text
+from stt.pipeline import logged
+from stt.reproduction import load_json, reproduction_markdown
+
+with logged(snakemake.log[0]):
+    methods = snakemake.params.methods
+    text = reproduction_markdown(
+        effort=pd.read_csv(snakemake.input.effort),
+        replay=pd.read_csv(snakemake.input.replay),
+        certificates={m: load_json(p) for m, p in zip(methods, snakemake.input.certificates)},
+        tubes={m: load_json(p) for m, p in zip(methods, snakemake.input.tubes)},
+        published=load_json(snakemake.input.reference),
+        u_max=snakemake.params.u_max,
+        run=snakemake.params.run,
+    )
+    atomic_write_text(snakemake.output.md, text)
