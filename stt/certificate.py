@@ -1,0 +1,636 @@
+"""All-``t`` certificate of a tube against its T-RAS task (NumPy; SciPy only for polytope extents).
+
+This module is what a reader trusts, so it shares no code with the synthesis
+(:mod:`stt.synthesis` imposes the obstacle constraint at samples through a soft max;
+here every condition is decided for **all** ``t in [0, t_c]``).  It reads the tube only
+through :meth:`bernstein_form`: the exact Bernstein control points ``C`` and ``W`` of the
+centre and half-width (eq. ``stts``; for a :class:`~stt.tube.MonomialBoundsTube` the
+monomial-to-Bernstein change of basis is exact).  With ``tau = t / t_c``:
+
+=====================  ==============================================================================
+condition              what is proved (paper equation)
+=====================  ==============================================================================
+``width``              ``min_t min_i w_i(t) >= w_min`` (eq. ``stts_conditions``: ``w(t) >= w > 0``;
+                       eq. ``stt_opt_tube_width_constr`` imposes it on the control points only)
+``start_set``          ``T(0) = c(0) +- w(0)`` inside ``S`` (eq. ``t-ras``); worst containment slack
+``start_point``        ``y(0)`` strictly inside ``T(0)``: ``|y(0) - c(0)| < w(0)``, the initial
+                       condition ``|z_1(0)| < phi_1(0)`` of the controller (after eq.
+                       ``control_authority_stage1``; eq. ``stt_opt_ic`` is its synthesis proxy)
+``target_set``         ``T(t_c)`` inside ``T`` (eq. ``t-ras``, eq. ``stt_opt_tc``)
+``workspace``          ``T(t)`` inside ``Y`` for all ``t`` (eq. ``t-ras``); only if the task has one
+``obstacle:<name>``    ``T(t) cap O = empty`` for all ``t`` (eq. ``t-ras``, eq. ``stt_opt_coll_constr``),
+                       with the true max over separating functions (no soft max, no ``d_safe``,
+                       unlike the sampled eq. ``stt_obs_constr``)
+``center_speed``       ``max_t |cdot_i(t)|`` per axis (eq. ``stts_centerline_vel``; the paper's
+                       ``cdot_max = sup_t cdot(t)`` of eq. ``stt_derived_actuator_constr``)
+``width_rate``         ``min_t wdot_i(t)`` per axis (eq. ``stts_width_rate``; ``wdot_min = inf_t wdot``)
+``actuator``           ``max_t |cdot_i| - min_t wdot_i <= alpha_i u_max_i - beta_i`` per axis with the
+                       TRUE sup and inf (eq. ``stt_opt_actuator_constraints`` read through eq.
+                       ``stt_derived_actuator_constr``); informational: the pointwise
+                       ``max_t (|cdot_i(t)| - wdot_i(t))``, which is never larger
+=====================  ==============================================================================
+
+``center_speed`` and ``width_rate`` are measurements (status ``informational``, always
+``passed``); they enter ``actuator``.
+
+Separating functions (``obstacle:<name>``).  For an obstacle ``{x : A x <= b}`` and face
+``f`` with unit normal ``a_f = A_f / ||A_f||``, ``s_f(t) = a_f c(t) - |a_f| w(t) - b_f / ||A_f||``
+is the minimum of ``a_f x - b_f / ||A_f||`` over the box ``c(t) +- w(t)``.  For each axis ``i``
+with obstacle extent ``[o_lo_i, o_hi_i]`` (exact for box-shaped obstacles, from a linear
+program otherwise, rounded outward by ``1e-9`` relative): ``(c_i - w_i) - o_hi_i`` and
+``o_lo_i - (c_i + w_i)``.  ``clearance(t) = max_k s_k(t)``; ``clearance(t) > 0`` says a slab of
+that width separates box and obstacle (so it is a lower bound on their distance, and for a
+box obstacle it is the exact largest axis gap).  Every ``s_k`` is linear in ``(C, W)`` and
+therefore itself a Bernstein polynomial in ``tau`` of the tube's degree.  The directions
+tested (the box's face normals and the obstacle's) are all candidate separating axes in
+two dimensions, so for ``m = 2`` and a full-dimensional obstacle ``clearance(t) <= 0`` iff
+the box meets the obstacle; for ``m >= 3`` the test stays sound (a pass is a proof) but
+can be conservative (edge-edge axes are not tested).  The box reading assumes
+``w >= 0``, which ``width`` proves.
+
+Why hull bounds plus subdivision are rigorous.  The Bernstein basis is non-negative on
+``[0, 1]`` and sums to one, so ``p(tau)`` is a convex combination of its control points: on
+``[0, 1]``, ``min_j P_j <= p(tau) <= max_j P_j`` (convex hull property).  De Casteljau
+subdivision gives the exact control points of the same polynomial on each half, so the
+same bound holds on every subinterval, and on an interval of length ``h`` the control
+polygon is within ``O(h^2)`` of the curve: bounds tighten quadratically under bisection (at
+a kink of ``max_k s_k`` the lower bound ``max_k hull_min(s_k)`` tightens linearly).  Each
+minimum ``min_tau f(tau)`` is computed by branch and bound: on an interval, a lower bound
+from the hulls, an upper bound from exact evaluation of ``f`` at the interval's midpoint
+(from the original control points, not from the subdivided ones); an interval is retired
+once its lower bound is within ``tol`` of the best value found, or at ``max_depth``.  The
+result is a certified ``lower_bound`` and an attained ``value`` (at ``when_s``) with
+``lower_bound <= min f <= value``, normally ``value - lower_bound <= tol``.  Floating-point
+rounding in de Casteljau's algorithm is of order ``d * 1e-16 * max|P|`` (about ``1e-14`` here),
+far below every tolerance; it is not enclosed with interval arithmetic.
+
+Tolerance semantics.  ``tol`` is the branch-and-bound value tolerance and the ``tau``
+resolution of reported intersection intervals.  A condition is declared ``passed`` only
+when its certified bound proves it (status ``proved``); a witness time with the condition
+false gives ``violated``; anything else (the bound and the attained value straddle the
+threshold) is ``undecided``, which counts as failed.  Obstacle conditions are strict
+(``lower_bound > 0``).  The non-strict inequalities (``width``, ``start_set``,
+``target_set``, ``workspace``, ``actuator``) accept a slack of ``feasibility_tol`` (default
+``1e-6``, the synthesis' own feasibility tolerance): an NLP solver returns them active up
+to its tolerance (IPOPT leaves ``W`` at ``w_min - 1e-8``), and the published tube touches
+``S`` and ``T`` exactly, where the sign of a zero margin is decided by rounding.  Pass
+``feasibility_tol=0`` for the exact reading.  Every margin is reported, so a reader sees
+how close each condition is.
+
+Obstacle conditions that fail report the time intervals (seconds, merged) where the box
+meets the obstacle: intervals where ``max_k max_j`` of the hull is ``<= 0`` (certainly
+meeting) united with intervals still undecided at ``tau`` length ``tol`` (an outer
+approximation, accurate to ``tol * t_c`` seconds at each end).
+
+The report (:meth:`Certificate.to_dict`, format ``stt-certificate/1``) is deterministic: the
+same inputs give a byte-identical file; it holds no timings, NaN or Infinity.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .atomic import atomic_write_text
+from .bernstein import derivative, evaluate, hull_bounds, subdivide
+from .task import Box, Polytope, Task, as_axis_vector
+
+__all__ = [
+    "CERTIFICATE_FORMAT",
+    "ConditionResult",
+    "Certificate",
+    "certify",
+    "certificate_to_json",
+    "save_certificate",
+]
+
+CERTIFICATE_FORMAT = "stt-certificate/1"
+
+PROVED = "proved"
+VIOLATED = "violated"
+UNDECIDED = "undecided"
+INFORMATIONAL = "informational"
+
+_EXTENT_PAD = 1e-9  # relative outward rounding of LP-computed polytope extents
+
+
+# --------------------------------------------------------------------------- results
+
+
+@dataclass(frozen=True)
+class ConditionResult:
+    """Outcome of one condition.
+
+    ``worst`` is the attained worst value (a minimum margin, clearance or width, or a
+    maximum speed) at time ``when_s``; ``detail`` is the status: ``"proved"``,
+    ``"violated"``, ``"undecided"`` (counts as failed) or ``"informational"``; ``data``
+    holds the certified bounds, per-axis figures and a human-readable ``message``.
+    """
+
+    passed: bool
+    worst: float
+    when_s: float | None
+    detail: str
+    data: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return _clean({"passed": self.passed, "worst": self.worst, "when_s": self.when_s, "detail": self.detail,
+                       **self.data})
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """All-``t`` verdict of a tube against a task; ``passed`` iff every condition passed."""
+
+    passed: bool
+    conditions: dict[str, ConditionResult]
+    tube_kind: str
+    tube: dict
+    task: Task
+    parameters: dict
+    tolerance: float
+    feasibility_tol: float
+    max_depth: int
+
+    @property
+    def failed(self) -> tuple[str, ...]:
+        """Names of the conditions that did not pass (violated or undecided)."""
+        return tuple(name for name, c in self.conditions.items() if not c.passed)
+
+    def to_dict(self) -> dict:
+        return _clean({
+            "format": CERTIFICATE_FORMAT,
+            "passed": self.passed,
+            "failed": list(self.failed),
+            "tube_kind": self.tube_kind,
+            "tolerance": self.tolerance,
+            "feasibility_tol": self.feasibility_tol,
+            "max_depth": self.max_depth,
+            "conditions": {name: c.to_dict() for name, c in self.conditions.items()},
+            "task": self.task.to_dict(),
+            "parameters": self.parameters,
+            "tube": self.tube,
+        })
+
+
+def _clean(obj):
+    """JSON-safe copy: NumPy to Python types; non-finite floats to None (never NaN in files)."""
+    if isinstance(obj, dict):
+        return {str(k): _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _clean(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    return obj
+
+
+def certificate_to_json(cert: Certificate) -> str:
+    """The ``stt-certificate/1`` JSON text (deterministic, no NaN)."""
+    return json.dumps(cert.to_dict(), allow_nan=False, indent=2) + "\n"
+
+
+def save_certificate(cert: Certificate, path) -> None:
+    """Write the certificate as JSON atomically (a reader never sees a partial file)."""
+    atomic_write_text(path, certificate_to_json(cert))
+
+
+# --------------------------------------------------------------------------- branch and bound
+
+
+@dataclass(frozen=True)
+class _Min:
+    """``lower <= min_tau f <= value = f(tau)``; ``converged`` iff ``value - lower <= tol``."""
+
+    lower: float
+    value: float
+    tau: float
+    converged: bool
+
+
+def _minimize_max(points: np.ndarray, *, tol: float, max_depth: int) -> _Min:
+    """Certified minimum over ``tau in [0, 1]`` of ``f(tau) = max_k p_k(tau)``, ``points`` of shape ``(K, n)``."""
+    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    k, n = pts.shape
+
+    def f(taus: np.ndarray) -> np.ndarray:
+        return evaluate(pts, taus).max(axis=0)
+
+    cand = np.array([0.0, 1.0])
+    vals = f(cand)
+    j = int(np.argmin(vals))
+    best_val, best_tau = float(vals[j]), float(cand[j])
+    P = pts[None]
+    a = np.zeros(1)
+    h = 1.0
+    lower = math.inf
+    converged = True
+    for depth in range(max_depth + 1):
+        lo = hull_bounds(P)[0].max(axis=-1)  # lower bound of max_k p_k on each interval
+        mids = a + h / 2.0
+        fm = f(mids)
+        j = int(np.argmin(fm))
+        if fm[j] < best_val:
+            best_val, best_tau = float(fm[j]), float(mids[j])
+        keep = lo < best_val - tol
+        if np.any(~keep):
+            lower = min(lower, float(lo[~keep].min()))
+        if not np.any(keep):
+            break
+        if depth == max_depth:
+            lower = min(lower, float(lo[keep].min()))
+            converged = False
+            break
+        P, a = P[keep], a[keep]
+        left, right = subdivide(P, 0.5)
+        P = np.stack([left, right], axis=1).reshape(-1, k, n)
+        a = np.stack([a, a + h / 2.0], axis=1).ravel()
+        h /= 2.0
+    lower = min(lower, best_val)
+    return _Min(lower=lower, value=best_val, tau=best_tau, converged=converged and best_val - lower <= tol)
+
+
+def _minimize_each(polys: np.ndarray, *, tol: float, max_depth: int) -> list[_Min]:
+    """Certified minimum of each single polynomial (rows of ``polys``)."""
+    return [_minimize_max(p[None], tol=tol, max_depth=max_depth) for p in np.atleast_2d(polys)]
+
+
+def _nonpositive_intervals(points: np.ndarray, *, tol: float, max_depth: int) -> list[list[float]]:
+    """Outer approximation of ``{tau : max_k p_k(tau) <= 0}`` as merged ``[a, b]`` intervals in tau:
+    intervals certainly inside, plus those still undecided at length ``< tol``."""
+    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    k, n = pts.shape
+    P = pts[None]
+    a = np.zeros(1)
+    h = 1.0
+    pieces: list[tuple[float, float]] = []
+    for depth in range(max_depth + 1):
+        lo_k, hi_k = hull_bounds(P)
+        lo, hi = lo_k.max(axis=-1), hi_k.max(axis=-1)
+        meets = hi <= 0.0
+        mixed = (~meets) & (lo <= 0.0)
+        pieces.extend((float(x), float(x + h)) for x in a[meets])
+        if not np.any(mixed):
+            break
+        if h < tol or depth == max_depth:
+            pieces.extend((float(x), float(x + h)) for x in a[mixed])
+            break
+        P, a = P[mixed], a[mixed]
+        left, right = subdivide(P, 0.5)
+        P = np.stack([left, right], axis=1).reshape(-1, k, n)
+        a = np.stack([a, a + h / 2.0], axis=1).ravel()
+        h /= 2.0
+    merged: list[list[float]] = []
+    for lo_t, hi_t in sorted(pieces):
+        if merged and lo_t <= merged[-1][1]:
+            merged[-1][1] = max(merged[-1][1], hi_t)
+        else:
+            merged.append([lo_t, hi_t])
+    return merged
+
+
+def _decide(lower: float, value: float, threshold: float, *, slack: float = 0.0, strict: bool = False) -> tuple[bool, str]:
+    """Status of ``min f >= threshold - slack`` (or ``> threshold`` when ``strict``)."""
+    if strict:
+        if lower > threshold:
+            return True, PROVED
+        if value <= threshold:
+            return False, VIOLATED
+        return False, UNDECIDED
+    if lower >= threshold - slack:
+        return True, PROVED
+    if value < threshold - slack:
+        return False, VIOLATED
+    return False, UNDECIDED
+
+
+# --------------------------------------------------------------------------- geometry
+
+
+def _axis_extents(poly: Polytope) -> tuple[np.ndarray, np.ndarray, bool]:
+    """``(lo, hi, empty)``: the obstacle's bounding box (``+-inf`` where unbounded)."""
+    A, b = poly.A_array, poly.b_array
+    m = A.shape[1]
+    lo, hi = np.full(m, -np.inf), np.full(m, np.inf)
+    if np.all(np.count_nonzero(A, axis=1) == 1):
+        # Every face is axis-aligned: the polytope is exactly a product of intervals.
+        for row, bf in zip(A, b):
+            i = int(np.flatnonzero(row)[0])
+            bound = bf / row[i]
+            if row[i] > 0:
+                hi[i] = min(hi[i], bound)
+            else:
+                lo[i] = max(lo[i], bound)
+        return lo, hi, bool(np.any(lo > hi))
+    from scipy.optimize import linprog
+
+    for i in range(m):
+        for sign in (1.0, -1.0):
+            cost = np.zeros(m)
+            cost[i] = sign
+            res = linprog(cost, A_ub=A, b_ub=b, bounds=[(None, None)] * m, method="highs")
+            if res.status == 2:
+                return lo, hi, True
+            if res.status == 3:
+                continue
+            if res.status != 0:
+                raise RuntimeError(f"obstacle {poly.name}: extent LP failed ({res.message})")
+            v = float(res.x[i])
+            pad = _EXTENT_PAD * max(1.0, abs(v))
+            if sign > 0:
+                lo[i] = v - pad
+            else:
+                hi[i] = v + pad
+    return lo, hi, False
+
+
+def _separating_functions(C: np.ndarray, W: np.ndarray, poly: Polytope, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Bernstein control points ``(K, d + 1)`` of every separating function ``s_k``."""
+    A, b = poly.A_array, poly.b_array
+    norms = np.linalg.norm(A, axis=1)
+    a_unit = A / norms[:, None]
+    rows = [a_unit @ C - np.abs(a_unit) @ W - (b / norms)[:, None]]
+    for i in range(C.shape[0]):
+        if np.isfinite(hi[i]):
+            rows.append((C[i] - W[i] - hi[i])[None])
+        if np.isfinite(lo[i]):
+            rows.append((lo[i] - C[i] - W[i])[None])
+    return np.vstack(rows)
+
+
+def _box_margins(c: np.ndarray, w: np.ndarray, box: Box) -> np.ndarray:
+    """Containment slack of ``c +- w`` in ``box``: ``(2, m)``, rows lower side, upper side."""
+    return np.vstack([c - w - np.array(box.lower), np.array(box.upper) - c - w])
+
+
+def _message(status: str, text: str) -> str:
+    return f"{status}: {text}"
+
+
+# --------------------------------------------------------------------------- conditions
+
+
+def _width(W, w_min, t_c, tol, depth, slack) -> ConditionResult:
+    res = _minimize_each(W, tol=tol, max_depth=depth)
+    i = int(np.argmin([r.value for r in res]))
+    lower = min(r.lower for r in res)
+    passed, status = _decide(lower, res[i].value, w_min, slack=slack)
+    return ConditionResult(passed, res[i].value, res[i].tau * t_c, status, {
+        "threshold": w_min,
+        "lower_bound": lower,
+        "margin": res[i].value - w_min,
+        "axis": i,
+        "per_axis_min": [r.value for r in res],
+        "per_axis_lower_bound": [r.lower for r in res],
+        "per_axis_when_s": [r.tau * t_c for r in res],
+        "converged": all(r.converged for r in res),
+        "message": _message(status, f"min_t min_i w_i(t) = {res[i].value:.6g} (axis {i}, t = {res[i].tau * t_c:.4g} s) "
+                                    f"vs w_min = {w_min:.6g}"),
+    })
+
+
+def _endpoint_box(name, c, w, box: Box, when_s, slack) -> ConditionResult:
+    margins = _box_margins(c, w, box)
+    side, axis = np.unravel_index(int(np.argmin(margins)), margins.shape)
+    worst = float(margins[side, axis])
+    passed, status = _decide(worst, worst, 0.0, slack=slack)
+    return ConditionResult(passed, worst, when_s, status, {
+        "set": box.to_dict(),
+        "box_lower": (c - w).tolist(),
+        "box_upper": (c + w).tolist(),
+        "margin_lower_side": margins[0].tolist(),
+        "margin_upper_side": margins[1].tolist(),
+        "axis": int(axis),
+        "message": _message(status, f"T({when_s:g} s) inside {name}: worst slack {worst:.6g} "
+                                    f"(axis {int(axis)}, {'lower' if side == 0 else 'upper'} side)"),
+    })
+
+
+def _start_point(c0, w0, y0) -> ConditionResult:
+    margins = w0 - np.abs(y0 - c0)
+    i = int(np.argmin(margins))
+    worst = float(margins[i])
+    passed, status = _decide(worst, worst, 0.0, strict=True)
+    return ConditionResult(passed, worst, 0.0, status, {
+        "y0": y0.tolist(),
+        "per_axis_margin": margins.tolist(),
+        "axis": i,
+        "message": _message(status, f"y(0) strictly inside T(0): min_i (w_i(0) - |y0_i - c_i(0)|) = {worst:.6g}"),
+    })
+
+
+def _workspace(C, W, box: Box, t_c, tol, depth, slack) -> ConditionResult:
+    lo = np.array(box.lower)[:, None]
+    hi = np.array(box.upper)[:, None]
+    polys = np.vstack([C - W - lo, hi - C - W])
+    res = _minimize_each(polys, tol=tol, max_depth=depth)
+    j = int(np.argmin([r.value for r in res]))
+    lower = min(r.lower for r in res)
+    passed, status = _decide(lower, res[j].value, 0.0, slack=slack)
+    m = C.shape[0]
+    return ConditionResult(passed, res[j].value, res[j].tau * t_c, status, {
+        "set": box.to_dict(),
+        "lower_bound": lower,
+        "axis": j % m,
+        "side": "lower" if j < m else "upper",
+        "converged": all(r.converged for r in res),
+        "message": _message(status, f"T(t) inside the workspace for all t: worst slack {res[j].value:.6g} "
+                                    f"at t = {res[j].tau * t_c:.4g} s"),
+    })
+
+
+def _obstacle(C, W, poly: Polytope, t_c, tol, depth) -> ConditionResult:
+    lo, hi, empty = _axis_extents(poly)
+    extent = {"extent_lower": lo.tolist(), "extent_upper": hi.tolist()}
+    if empty:
+        return ConditionResult(True, math.inf, None, PROVED, {
+            **extent, "message": _message(PROVED, f"obstacle {poly.name} is empty")})
+    S = _separating_functions(C, W, poly, lo, hi)
+    r = _minimize_max(S, tol=tol, max_depth=depth)
+    passed, status = _decide(r.lower, r.value, 0.0, strict=True)
+    data: dict[str, Any] = {
+        "lower_bound": r.lower,
+        "min_clearance": r.value,
+        "converged": r.converged,
+        "n_separating_functions": int(S.shape[0]),
+        "separation_exact": C.shape[0] <= 2,
+        **extent,
+        "intersection_intervals_s": [],
+    }
+    text = f"min_t clearance = {r.value:.6g} at t = {r.tau * t_c:.4g} s (certified >= {r.lower:.6g})"
+    if not passed:
+        intervals = _nonpositive_intervals(S, tol=tol, max_depth=depth)
+        data["intersection_intervals_s"] = [[x * t_c, y * t_c] for x, y in intervals]
+        data["intersection_resolution_s"] = tol * t_c
+        if intervals:
+            spans = ", ".join(f"[{x * t_c:.4g}, {y * t_c:.4g}]" for x, y in intervals)
+            text += f"; the box meets {poly.name} during {spans} s"
+    data["message"] = _message(status, text)
+    return ConditionResult(passed, r.value, r.tau * t_c, status, data)
+
+
+def _abs_max(D: np.ndarray, tol, depth) -> tuple[list[float], list[float], list[float]]:
+    """Per row of ``D``: attained ``max_tau |p|``, its certified upper bound, and the tau."""
+    vals, ups, taus = [], [], []
+    for p in D:
+        r_pos, r_neg = _minimize_max(-p[None], tol=tol, max_depth=depth), _minimize_max(p[None], tol=tol, max_depth=depth)
+        pick = r_pos if -r_pos.value >= -r_neg.value else r_neg
+        vals.append(-pick.value)
+        ups.append(max(-r_pos.lower, -r_neg.lower))
+        taus.append(pick.tau)
+    return vals, ups, taus
+
+
+def _rates(C, W, t_c, tol, depth) -> tuple[ConditionResult, ConditionResult, dict]:
+    dC = derivative(C) / t_c
+    dW = derivative(W) / t_c
+    speed, speed_up, speed_tau = _abs_max(dC, tol, depth)
+    i = int(np.argmax(speed))
+    center = ConditionResult(True, speed[i], speed_tau[i] * t_c, INFORMATIONAL, {
+        "per_axis_max": speed,
+        "per_axis_upper_bound": speed_up,
+        "per_axis_when_s": [t * t_c for t in speed_tau],
+        "control_point_bound": np.abs(dC).max(axis=-1).tolist(),
+        "axis": i,
+        "message": _message(INFORMATIONAL, "max_t |cdot_i(t)| = " + ", ".join(f"{v:.6g}" for v in speed)),
+    })
+    rate = _minimize_each(dW, tol=tol, max_depth=depth)
+    j = int(np.argmin([r.value for r in rate]))
+    width_rate = ConditionResult(True, rate[j].value, rate[j].tau * t_c, INFORMATIONAL, {
+        "per_axis_min": [r.value for r in rate],
+        "per_axis_lower_bound": [r.lower for r in rate],
+        "per_axis_when_s": [r.tau * t_c for r in rate],
+        "control_point_bound": dW.min(axis=-1).tolist(),
+        "axis": j,
+        "message": _message(INFORMATIONAL, "min_t wdot_i(t) = " + ", ".join(f"{r.value:.6g}" for r in rate)),
+    })
+    # Pointwise max_t (|cdot_i| - wdot_i) = max over signs of max_t (+-cdot_i - wdot_i).
+    point_val, point_up, point_tau = [], [], []
+    for i_ax in range(dC.shape[0]):
+        r_pos = _minimize_max(-(dC[i_ax] - dW[i_ax])[None], tol=tol, max_depth=depth)
+        r_neg = _minimize_max(-(-dC[i_ax] - dW[i_ax])[None], tol=tol, max_depth=depth)
+        pick = r_pos if -r_pos.value >= -r_neg.value else r_neg
+        point_val.append(-pick.value)
+        point_up.append(max(-r_pos.lower, -r_neg.lower))
+        point_tau.append(pick.tau * t_c)
+    raw = {
+        "speed": np.array(speed), "speed_upper": np.array(speed_up), "speed_when_s": np.array(speed_tau) * t_c,
+        "wrate": np.array([r.value for r in rate]), "wrate_lower": np.array([r.lower for r in rate]),
+        "wrate_when_s": np.array([r.tau for r in rate]) * t_c,
+        "point": np.array(point_val), "point_upper": np.array(point_up), "point_when_s": np.array(point_tau),
+    }
+    return center, width_rate, raw
+
+
+def _actuator(raw: dict, alpha, beta, u_max, slack) -> ConditionResult:
+    rhs = alpha * u_max - beta
+    need = raw["speed"] - raw["wrate"]
+    need_upper = raw["speed_upper"] - raw["wrate_lower"]
+    margin = rhs - need
+    margin_lower = rhs - need_upper
+    i = int(np.argmin(margin))
+    passed, status = _decide(float(margin_lower.min()), float(margin.min()), 0.0, slack=slack)
+    return ConditionResult(passed, float(margin[i]), float(raw["speed_when_s"][i]), status, {
+        "rhs": rhs.tolist(),
+        "lhs": need.tolist(),
+        "lhs_upper_bound": need_upper.tolist(),
+        "per_axis_margin": margin.tolist(),
+        "per_axis_margin_lower_bound": margin_lower.tolist(),
+        "lower_bound": float(margin_lower.min()),
+        "axis": i,
+        "center_speed_max": raw["speed"].tolist(),
+        "width_rate_min": raw["wrate"].tolist(),
+        "pointwise_max": raw["point"].tolist(),
+        "pointwise_upper_bound": raw["point_upper"].tolist(),
+        "pointwise_when_s": raw["point_when_s"].tolist(),
+        "pointwise_margin": (rhs - raw["point"]).tolist(),
+        "message": _message(status, "max_t|cdot_i| - min_t wdot_i <= alpha_i u_max_i - beta_i: margins "
+                                    + ", ".join(f"{v:.6g}" for v in margin)
+                                    + "; pointwise max_t(|cdot_i| - wdot_i) = "
+                                    + ", ".join(f"{v:.6g}" for v in raw["point"])),
+    })
+
+
+# --------------------------------------------------------------------------- entry point
+
+
+def _positive(value, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+        raise ValueError(f"{name}: must be a positive finite number, got {value!r}")
+    return float(value)
+
+
+def certify(tube, task: Task, *, w_min: float, u_max, alpha, beta, tol: float = 1e-4, max_depth: int = 30,
+            feasibility_tol: float = 1e-6) -> Certificate:
+    """Prove or refute every condition (module docstring) for all ``t in [0, t_c]``.
+
+    ``tube`` is a :class:`~stt.tube.BernsteinTube` or :class:`~stt.tube.MonomialBoundsTube`
+    (anything with ``bernstein_form()``, ``t_c`` and ``to_dict()``); ``u_max``, ``alpha`` and
+    ``beta`` are scalars or one number per output axis.  The tube's ``t_c`` is the horizon;
+    a task ``t_c`` that differs is an error.
+    """
+    w_min = float(w_min)
+    if not math.isfinite(w_min):
+        raise ValueError(f"w_min: must be finite, got {w_min!r}")
+    tol = _positive(tol, "tol")
+    if isinstance(max_depth, bool) or not isinstance(max_depth, int) or max_depth < 1:
+        raise ValueError(f"max_depth: must be an integer >= 1, got {max_depth!r}")
+    if isinstance(feasibility_tol, bool) or not isinstance(feasibility_tol, (int, float)) \
+            or not math.isfinite(feasibility_tol) or feasibility_tol < 0:
+        raise ValueError(f"feasibility_tol: must be a finite number >= 0, got {feasibility_tol!r}")
+    feasibility_tol = float(feasibility_tol)
+    C, W = (np.array(x, dtype=float) for x in tube.bernstein_form())
+    if C.ndim != 2 or C.shape != W.shape:
+        raise ValueError(f"tube: centre {C.shape} and width {W.shape} control points must be (m, d + 1) alike")
+    if not (np.all(np.isfinite(C)) and np.all(np.isfinite(W))):
+        raise ValueError("tube: control points must be finite")
+    m = C.shape[0]
+    if m != task.m:
+        raise ValueError(f"tube has {m} output axes, the task has {task.m}")
+    t_c = float(tube.t_c)
+    if not math.isclose(t_c, float(task.t_c), rel_tol=1e-12, abs_tol=0.0):
+        raise ValueError(f"tube t_c = {t_c} differs from task t_c = {task.t_c}")
+    u_max = as_axis_vector(u_max, "u_max", m)
+    alpha = as_axis_vector(alpha, "alpha", m)
+    beta = as_axis_vector(beta, "beta", m)
+
+    cond: dict[str, ConditionResult] = {}
+    cond["width"] = _width(W, w_min, t_c, tol, max_depth, feasibility_tol)
+    # Bernstein curves interpolate their end control points: c(0) = C_0, c(t_c) = C_d exactly.
+    cond["start_set"] = _endpoint_box("S", C[:, 0], W[:, 0], task.start, 0.0, feasibility_tol)
+    cond["start_point"] = _start_point(C[:, 0], W[:, 0], np.array(task.y0))
+    cond["target_set"] = _endpoint_box("T", C[:, -1], W[:, -1], task.target, t_c, feasibility_tol)
+    if task.workspace is not None:
+        cond["workspace"] = _workspace(C, W, task.workspace, t_c, tol, max_depth, feasibility_tol)
+    for k, obs in enumerate(task.obstacles):
+        name = f"obstacle:{obs.name}"
+        if name in cond:
+            name = f"obstacle:{obs.name}#{k}"
+        cond[name] = _obstacle(C, W, obs, t_c, tol, max_depth)
+    center, width_rate, raw = _rates(C, W, t_c, tol, max_depth)
+    cond["center_speed"] = center
+    cond["width_rate"] = width_rate
+    cond["actuator"] = _actuator(raw, alpha, beta, u_max, feasibility_tol)
+
+    tube_doc = tube.to_dict()
+    return Certificate(
+        passed=all(c.passed for c in cond.values()),
+        conditions=cond,
+        tube_kind=str(tube_doc.get("kind", type(tube).__name__)),
+        tube=_clean(tube_doc),
+        task=task,
+        parameters=_clean({"w_min": w_min, "u_max": u_max, "alpha": alpha, "beta": beta}),
+        tolerance=tol,
+        feasibility_tol=feasibility_tol,
+        max_depth=max_depth,
+    )
