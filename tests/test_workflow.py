@@ -27,11 +27,10 @@ def copy_repo(dest: Path) -> Path:
     for name in COPIED:
         src = REPO / name
         if src.is_dir():
-            shutil.copytree(src, dest / name, symlinks=True)
+            # symlinks=False: the schema link into the package becomes a plain file.
+            shutil.copytree(src, dest / name, symlinks=False)
         else:
             shutil.copy2(src, dest / name)
-    # The schema symlink points into the package; make it resolve in the copy.
-    shutil.copytree(REPO / "stt" / "schemas", dest / "stt" / "schemas")
     return dest
 
 
