@@ -70,15 +70,15 @@ class PPController:
 
     def control(self, y, center, width) -> tuple[np.ndarray, np.ndarray]:
         """Return ``(u, e)``; raise :class:`TubeExit` when ``|e| >= 1`` on some axis."""
-        e = normalized_error(y, center, width)
-        outside = np.flatnonzero(~(np.abs(e) < 1.0))
-        if outside.size:
-            axis = int(outside[0])
-            raise TubeExit(axis, float(e[axis]))
-        eps = transformed_error(e)
-        k = np.asarray(self.K)
-        if self.saturated:
-            u = -np.asarray(self.u_max) * (2.0 / math.pi) * np.arctan(k * eps)
-        else:
-            u = -k * eps
-        return u, e
+        # Scalar math per axis: called at every controller sample, where NumPy's
+        # per-call overhead on 2-vectors costs more than the arithmetic.
+        u, e = [], []
+        for i, (yi, ci, wi) in enumerate(zip(y, center, width)):
+            ei = (float(yi) - float(ci)) / float(wi)
+            if not abs(ei) < 1.0:
+                raise TubeExit(i, ei if math.isfinite(ei) else math.copysign(1e6, ei if not math.isnan(ei) else 1.0))
+            eps = math.log((1.0 + ei) / (1.0 - ei))
+            k = self.K[i]
+            u.append(-self.u_max[i] * (2.0 / math.pi) * math.atan(k * eps) if self.saturated else -k * eps)
+            e.append(ei)
+        return np.array(u), np.array(e)

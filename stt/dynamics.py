@@ -38,7 +38,10 @@ class ControlAffineSystem(Protocol):
 
     def output(self, x: np.ndarray) -> np.ndarray: ...
 
-    def state_derivative(self, t: float, x: np.ndarray, u: np.ndarray, d: np.ndarray) -> np.ndarray: ...
+    def state_derivative(self, t: float, x, u, d) -> list[float]:
+        """``xdot`` for state ``x``, input ``u`` and disturbance ``d`` (length ``n_state``),
+        all plain float sequences."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -58,10 +61,10 @@ class OmnidirectionalRobot:
     def output(self, x: np.ndarray) -> np.ndarray:
         return np.asarray(x[:2], dtype=float)
 
-    def state_derivative(self, t: float, x: np.ndarray, u: np.ndarray, d: np.ndarray) -> np.ndarray:
-        # Written out: this sits in the innermost RK4 loop.
+    def state_derivative(self, t: float, x, u, d) -> list[float]:
+        """``f + g u + d`` on plain float sequences (the simulator's inner loop)."""
         c, s = math.cos(x[2]), math.sin(x[2])
-        return np.array([c * u[0] - s * u[1] + d[0], s * u[0] + c * u[1] + d[1], d[2] if d.size > 2 else 0.0])
+        return [c * u[0] - s * u[1] + d[0], s * u[0] + c * u[1] + d[1], d[2]]
 
 
 @dataclass(frozen=True)
@@ -108,6 +111,23 @@ class Disturbance:
         n = int(math.ceil(t_end / self.hold_s)) + 2
         rng = np.random.default_rng(self.seed)
         return rng.uniform(-1.0, 1.0, size=(n, self.m)) * np.array(self.bound)
+
+    def on_grid(self, times: np.ndarray, *, table: np.ndarray | None = None) -> np.ndarray:
+        """``d(t)`` at every time in ``times``, shape ``(len(times), m)``; not for ``outward``,
+        which depends on the state."""
+        times = np.asarray(times, dtype=float)
+        if self.model == "none":
+            return np.zeros((times.size, self.m))
+        if self.model == "constant":
+            return np.tile(np.array(self.value_), (times.size, 1))
+        if self.model == "sinusoid":
+            return np.sin(2.0 * math.pi * self.frequency_hz * times + self.phase)[:, None] * np.array(self.amplitude)
+        if self.model == "random":
+            if table is None:
+                raise ValueError("random disturbance needs its table (see random_table)")
+            idx = np.minimum((times / self.hold_s).astype(int), len(table) - 1)
+            return table[idx]
+        raise ValueError("the outward disturbance depends on the state; use value()")
 
     def value(self, t: float, e: np.ndarray | None = None, *, table: np.ndarray | None = None) -> np.ndarray:
         if self.model == "none":

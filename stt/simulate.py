@@ -17,7 +17,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from .control import PPController, TubeExit, normalized_error
+from .control import PPController, TubeExit
 from .dynamics import Disturbance, OmnidirectionalRobot, disturbance_from_config
 
 __all__ = ["SimulationOptions", "SimulationLog", "simulate", "simulation_options_from_config", "controller_from_config"]
@@ -93,60 +93,71 @@ def simulate(tube, controller: PPController, options: SimulationOptions, *, syst
     # Tube on the integration grid (incl. half steps for RK4's stages), computed once.
     n_steps = n_ctrl * sub
     grid = np.arange(2 * n_steps + 1) * (h / 2.0)
-    centers = tube.center(grid).T
-    widths = tube.width(grid).T
-    d_extra = np.zeros(max(0, system.n_state - system.n_output))
+    centers_np, widths_np = tube.center(grid).T, tube.width(grid).T
+    # The inner RK4 loop runs on Python floats: for a 3-state robot, NumPy's per-call
+    # overhead would dominate the arithmetic several times over.
+    centers, widths = centers_np.tolist(), widths_np.tolist()
+    m, n = system.n_output, system.n_state
+    outward = dist.model == "outward"
+    if outward:
+        bound = list(dist.bound)
+    else:
+        d_grid = dist.on_grid(grid, table=table).tolist()
+    pad = [0.0] * (n - m)
+    f = system.state_derivative
+
+    def d_at(i, x):
+        if not outward:
+            return d_grid[i] + pad
+        c = centers[i]
+        return [b if x[j] >= c[j] else -b for j, b in enumerate(bound)] + pad
 
     rows_t, rows_x, rows_u, rows_e, rows_c, rows_w = [], [], [], [], [], []
     events: list[dict] = []
-
-    def disturbance(t, idx, y):
-        e = (y - centers[idx]) / widths[idx]
-        d = dist.value(t, e, table=table)
-        return np.concatenate([d, d_extra]) if d_extra.size else d
-
+    x = [float(v) for v in x]
+    half = h / 2.0
     for k in range(n_ctrl + 1):
         i0 = 2 * k * sub
         t_k = k * options.control_period
-        y = system.output(x)
         try:
-            u, e = controller.control(y, centers[i0], widths[i0])
+            u_arr, e = controller.control(np.array(x[:m]), centers_np[i0], widths_np[i0])
         except TubeExit as exit_:
             events.append({"t": t_k, "axis": exit_.axis, "kind": "tube_exit", "e": exit_.e})
             break
         rows_t.append(t_k)
-        rows_x.append(x.copy())
-        rows_u.append(u)
+        rows_x.append(list(x))
+        rows_u.append(u_arr)
         rows_e.append(e)
-        rows_c.append(centers[i0])
-        rows_w.append(widths[i0])
+        rows_c.append(centers_np[i0])
+        rows_w.append(widths_np[i0])
         if k == n_ctrl:
             break
-        exited = False
+        u = u_arr.tolist()
+        exit_event = None
         for s in range(sub):
             i = i0 + 2 * s
-            t = i * h / 2.0
-            f = system.state_derivative
-            k1 = f(t, x, u, disturbance(t, i, system.output(x)))
-            x2 = x + 0.5 * h * k1
-            k2 = f(t + h / 2, x2, u, disturbance(t + h / 2, i + 1, system.output(x2)))
-            x3 = x + 0.5 * h * k2
-            k3 = f(t + h / 2, x3, u, disturbance(t + h / 2, i + 1, system.output(x3)))
-            x4 = x + h * k3
-            k4 = f(t + h, x4, u, disturbance(t + h, i + 2, system.output(x4)))
-            x = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
-            e_now = normalized_error(system.output(x), centers[i + 2], widths[i + 2])
-            bad = np.flatnonzero(~(np.abs(e_now) < 1.0))
-            if bad.size:
-                axis = int(bad[0])
-                val = float(np.clip(e_now[axis], -1e6, 1e6)) if np.isfinite(e_now[axis]) else math.copysign(1e6, e_now[axis] if not np.isnan(e_now[axis]) else 1.0)
-                events.append({"t": (i + 2) * h / 2.0, "axis": axis, "kind": "tube_exit", "e": val})
-                exited = True
+            t = i * half
+            k1 = f(t, x, u, d_at(i, x))
+            x2 = [a + half * b for a, b in zip(x, k1)]
+            k2 = f(t + half, x2, u, d_at(i + 1, x2))
+            x3 = [a + half * b for a, b in zip(x, k2)]
+            k3 = f(t + half, x3, u, d_at(i + 1, x3))
+            x4 = [a + h * b for a, b in zip(x, k3)]
+            k4 = f(t + h, x4, u, d_at(i + 2, x4))
+            x = [a + (h / 6.0) * (b1 + 2.0 * b2 + 2.0 * b3 + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)]
+            c, w = centers[i + 2], widths[i + 2]
+            for axis in range(m):
+                e_axis = (x[axis] - c[axis]) / w[axis]
+                if not abs(e_axis) < 1.0:  # also catches NaN
+                    e_axis = e_axis if math.isfinite(e_axis) else math.copysign(1e6, e_axis if not math.isnan(e_axis) else 1.0)
+                    exit_event = {"t": (i + 2) * half, "axis": axis, "kind": "tube_exit", "e": max(-1e6, min(1e6, e_axis))}
+                    break
+            if exit_event:
                 break
-        if exited:
+        if exit_event:
+            events.append(exit_event)
             break
 
-    m = system.n_output
     return SimulationLog(
         t=np.array(rows_t),
         x=np.array(rows_x).reshape(-1, system.n_state),

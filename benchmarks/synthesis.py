@@ -1,0 +1,327 @@
+"""Timing of the proposed synthesis (eq. ``stts_opt``) and of the closed-loop simulation.
+
+Run from the repository root::
+
+    .venv/bin/python benchmarks/synthesis.py
+
+On the paper scenario (``config/config.yaml``, degree 7, default sampling) it prints
+
+1. the built SX/``nlpsol`` NLP of :mod:`stt.synthesis`: build time, then the median
+   wall time of ``N_SOLVES`` solves from the same cold start, the IPOPT iterations and
+   where a solve's time goes (``solver.stats()`` ``t_wall_*``);
+2. the same NLP written the way a ``casadi.Opti`` user would write it from the paper
+   (MX symbols; variables ``C, W, cdot_max, wdot_min``; the obstacle samples *not*
+   lifted; same constraints, IPOPT options and initial guess), timed with
+   ``opti.solve()`` per solve (so Opti's per-solve overhead is included), the ratio
+   Opti / ours, and both objectives with a 1e-4 agreement check;
+3. the simulation speed, ``t_c / wall time`` of :func:`stt.simulate.simulate` on the
+   synthesized tube with the unsaturated controller, at ``dt = control_period = 1 ms``
+   and at the config's control period.
+
+The last line is JSON: ``{"solve_ms_median", "opti_ratio", "sim_realtime_factor"}``
+(the simulation factor at ``dt = control_period = 1 ms``).
+
+``--explore`` also times the same built NLP (its ``oracle()``) under other IPOPT options,
+interleaved, from the same cold start, and flags which keep the optimum (objective within
+1e-6 of the default's); this is slower and does not change the JSON line.
+
+The problem is non-convex (sampled log-sum-exp obstacle constraints), so the two
+formulations, whose IPOPT iterates differ, may stop at different nearby local optima;
+the agreement check reports that instead of hiding it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import yaml
+
+from stt.simulate import SimulationOptions, controller_from_config, simulate, simulation_options_from_config
+from stt.synthesis import proposed_options_from_config, synthesizer_for
+from stt.task import system_bounds_from_config, task_from_config
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = ROOT / "config" / "config.yaml"
+N_SOLVES = 20
+N_OPTI = 5
+N_SIM = 3
+OBJ_TOL = 1e-4
+SAME_OPT_TOL = 1e-6
+# The options stt.synthesis.ProposedSynthesizer passes to nlpsol (mirrored here for --explore).
+BASE_NLPSOL_OPTIONS = {
+    "ipopt.print_level": 0,
+    "ipopt.sb": "yes",
+    "print_time": False,
+    "ipopt.acceptable_tol": 1e-6,
+    "ipopt.mu_strategy": "adaptive",
+    "error_on_fail": False,
+}
+FAST = {"ipopt.mumps_pivot_order": 6, "ipopt.mumps_scaling": 0, "ipopt.fast_step_computation": "yes"}
+EXPLORE = {
+    "default (synthesis.py)": {},
+    "mumps_pivot_order=6 (QAMD)": {"ipopt.mumps_pivot_order": 6},
+    "mumps_pivot_order=0 (AMD)": {"ipopt.mumps_pivot_order": 0},
+    "mumps_scaling=0": {"ipopt.mumps_scaling": 0},
+    "QAMD + mumps_scaling=0": {"ipopt.mumps_pivot_order": 6, "ipopt.mumps_scaling": 0},
+    "fast_step_computation=yes": {"ipopt.fast_step_computation": "yes"},
+    "QAMD + scaling=0 + fast_step": FAST,
+    "... + constr_mult_init_max=0": dict(FAST, **{"ipopt.constr_mult_init_max": 0.0}),
+    "mumps_permuting_scaling=0": {"ipopt.mumps_permuting_scaling": 0},
+    "nlp_scaling_method=none": {"ipopt.nlp_scaling_method": "none"},
+    "mu_strategy=monotone": {"ipopt.mu_strategy": "monotone"},
+    "linear_solver=spral": {"ipopt.linear_solver": "spral"},
+    "hessian_approximation=limited-memory": {"ipopt.hessian_approximation": "limited-memory"},
+}
+
+
+def _ms(seconds: float) -> str:
+    return f"{seconds * 1e3:.2f} ms"
+
+
+def time_proposed(task, bounds, options, u_max):
+    """Build (timed) and solve ``N_SOLVES`` times; returns (result, times, build_s, synthesizer, stats)."""
+    t0 = time.perf_counter()
+    synth = synthesizer_for(task, options)
+    build_s = time.perf_counter() - t0
+    times, results = [], []
+    for _ in range(N_SOLVES):
+        r = synth.solve(task, bounds, options, u_max=u_max)
+        times.append(r.solve_time_s)
+        results.append(r)
+    first = results[0]
+    for r in results[1:]:
+        if not np.array_equal(r.tube.center_points, first.tube.center_points):
+            raise SystemExit("proposed solves are not deterministic from the same cold start")
+    solver = getattr(synth, "_solver", None)  # the nlpsol Function; only for its stats
+    stats = dict(solver.stats()) if solver is not None else {}
+    return first, times, build_s, synth, stats
+
+
+def build_opti(task, bounds, options, u_max):
+    """eq. ``stts_opt`` as the paper writes it, in ``casadi.Opti`` (MX, obstacle samples not lifted).
+
+    Every number is an Opti parameter, as in the built NLP, so repeated solves only
+    change values.
+    """
+    m, d = task.m, options.degree
+    n = d + 1
+    opti = ca.Opti()
+    C = opti.variable(m, n)
+    W = opti.variable(m, n)
+    cdot_max = opti.variable(m)
+    wdot_min = opti.variable(m)
+
+    def par(value):
+        value = np.atleast_1d(np.asarray(value, dtype=float))
+        p = opti.parameter(*((value.shape[0], 1) if value.ndim == 1 else value.shape))
+        opti.set_value(p, value)
+        return p
+
+    p_u, p_alpha, p_beta = par(u_max), par(bounds.alpha(options.alpha_mode)), par(bounds.beta())
+    p_y0, p_delta, p_wmin = par(task.y0), par(options.delta), par(options.w_min)
+    p_slo, p_shi = par(task.start.lower), par(task.start.upper)
+    p_tlo, p_thi = par(task.target.lower), par(task.target.upper)
+    p_tc, p_k, p_dsafe = par(task.t_c), par(options.k), par(options.d_safe)
+    obstacles = [(par(o.A_array), par(o.b_array)) for o in task.obstacles]
+
+    dC = C[:, 1:] - C[:, :-1]
+    dW = W[:, 1:] - W[:, :-1]
+    opti.minimize(ca.sumsqr(dC))  # eq. stt_opt_cost_function / stts_opt_cost_func_desc
+    opti.subject_to(ca.vec(W) >= p_wmin)  # eq. stt_opt_tube_width_constr
+    for j in range(d):  # eq. stt_opt_center_traj_vel_constr, |.| as two rows
+        opti.subject_to(d / p_tc * dC[:, j] <= cdot_max)
+        opti.subject_to(-d / p_tc * dC[:, j] <= cdot_max)
+        opti.subject_to(d / p_tc * dW[:, j] >= wdot_min)  # eq. stt_opt_tube_width_rate_contraction_constr
+    opti.subject_to(cdot_max - wdot_min <= p_alpha * p_u - p_beta)  # eq. stt_opt_actuator_constraints
+    opti.subject_to(ca.sumsqr(C[:, 0] - p_y0) <= p_delta**2)  # eq. stt_opt_ic
+    opti.subject_to(C[:, 0] - W[:, 0] >= p_slo)  # T(0) in S
+    opti.subject_to(C[:, 0] + W[:, 0] <= p_shi)
+    opti.subject_to(C[:, d] - W[:, d] >= p_tlo)  # eq. stt_opt_tc, per axis
+    opti.subject_to(C[:, d] + W[:, d] <= p_thi)
+
+    n_samples = synthesizer_for(task, options).n_samples
+    tau = np.linspace(0.0, 1.0, n_samples)
+    basis = np.array([[math.comb(d, i) * s**i * (1 - s) ** (d - i) for i in range(n)] for s in tau])
+    for A, b in obstacles:  # eq. stt_obs_constr at the samples: p_j = A_j (c +- w) - b_j - d_safe
+        for s in range(n_samples):
+            c_s = ca.mtimes(C, basis[s])
+            w_s = ca.mtimes(W, basis[s])
+            p = ca.mtimes(A, c_s) - ca.mtimes(ca.fabs(A), w_s) - b - p_dsafe
+            opti.subject_to(ca.log(ca.sum1(ca.exp(p_k * p))) / p_k >= 0)
+
+    # The same cold start as ProposedSynthesizer: straight line, constant width w_min.
+    line = np.linspace(0.0, 1.0, n)
+    C0 = np.array(task.y0)[:, None] + (task.target.center - np.array(task.y0))[:, None] * line
+    opti.set_initial(C, C0)
+    opti.set_initial(W, np.full((m, n), options.w_min))
+    opti.set_initial(cdot_max, np.abs(np.diff(C0, axis=1)).max(axis=1) * d / task.t_c)
+    opti.set_initial(wdot_min, np.zeros(m))
+    opti.solver(
+        "ipopt",
+        {"print_time": False, "error_on_fail": False},
+        {
+            "print_level": 0,
+            "sb": "yes",
+            "max_iter": int(options.max_iter),
+            "tol": float(options.tol),
+            "acceptable_tol": 1e-6,
+            "mu_strategy": "adaptive",
+        },
+    )
+    return opti, C, W
+
+
+def time_opti(task, bounds, options, u_max):
+    t0 = time.perf_counter()
+    opti, C, W = build_opti(task, bounds, options, u_max)
+    build_s = time.perf_counter() - t0
+    times, sol = [], None
+    for _ in range(N_OPTI):
+        t0 = time.perf_counter()
+        sol = opti.solve()
+        times.append(time.perf_counter() - t0)
+    stats = sol.stats()
+    return float(sol.value(opti.f)), np.asarray(sol.value(C)), times, build_s, stats
+
+
+def time_simulation(tube, controller, sim_options, runs=N_SIM):
+    walls, log = [], None
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        log = simulate(tube, controller, sim_options)
+        walls.append(time.perf_counter() - t0)
+    wall = statistics.median(walls)
+    return tube.t_c / wall, wall, log
+
+
+def explore_ipopt_options(task, bounds, options, u_max, rounds=7):
+    """Time the built NLP under other IPOPT options (same oracle, same cold start), interleaved."""
+    from stt.synthesis import ProposedSynthesizer
+
+    structure = ProposedSynthesizer.structure_of(task, options)
+    oracle = synthesizer_for(task, options)._solver.oracle()
+    base = dict(BASE_NLPSOL_OPTIONS, **{"ipopt.max_iter": int(options.max_iter), "ipopt.tol": float(options.tol)})
+    runs = {}
+    for label, extra in EXPLORE.items():
+        synth = ProposedSynthesizer(**structure)  # a private copy; only its nlpsol is swapped
+        synth._solver = ca.nlpsol("stt_proposed_explore", "ipopt", oracle, dict(base, **extra))
+        runs[label] = (synth, [], [], [])
+    for _ in range(rounds):
+        for synth, walls, cpus, out in runs.values():
+            c0 = time.process_time()
+            r = synth.solve(task, bounds, options, u_max=u_max, raise_on_failure=False)
+            cpus.append(time.process_time() - c0)
+            walls.append(r.solve_time_s)
+            out[:] = [r]
+    ref = runs["default (synthesis.py)"][3][0]
+    print(
+        f"[explore] IPOPT options on the built NLP, {rounds} interleaved cold-start solves each "
+        f"(same optimum: objective within {SAME_OPT_TOL:g} of the default's {ref.objective:.10f})"
+    )
+    for label, (_, walls, cpus, out) in runs.items():
+        r = out[0]
+        same = r.success and abs(r.objective - ref.objective) <= SAME_OPT_TOL
+        print(
+            f"[explore] {label:38s} wall median {_ms(statistics.median(walls)):>10s}  cpu min {_ms(min(cpus)):>10s}  "
+            f"it {r.iterations:3d}  {r.status:22s} dobj {r.objective - ref.objective:+.2e}  "
+            f"{'same optimum' if same else 'DIFFERENT optimum or failure'}"
+        )
+
+
+def main() -> int:
+    config = yaml.safe_load(CONFIG.read_text())
+    task = task_from_config(config)
+    bounds = system_bounds_from_config(config, task.m)
+    options = proposed_options_from_config(config)
+    u_max = config["controller"]["u_max"]
+    print(
+        f"casadi {ca.__version__}; paper scenario {CONFIG.relative_to(ROOT)}: degree {options.degree}, "
+        f"sample_dt {options.sample_dt} s, alpha_mode {options.alpha_mode}"
+    )
+
+    # 1. the built SX NLP
+    res, times, build_s, synth, st = time_proposed(task, bounds, options, u_max)
+    solve_med = statistics.median(times)
+    print(
+        f"[proposed] build {build_s:.3f} s (synthesizer reports {synth.build_time_s:.3f} s); "
+        f"{synth.n_samples} obstacle samples"
+    )
+    print(
+        f"[proposed] {N_SOLVES} cold-start solves: median {_ms(solve_med)}, min {_ms(min(times))}, "
+        f"max {_ms(max(times))}; {res.iterations} IPOPT iterations; status {res.status}; objective {res.objective:.10f}"
+    )
+    if st:
+        t_fun = {k[len("t_wall_") :]: v for k, v in st.items() if k.startswith("t_wall_")}
+        n_fun = {k[len("n_call_") :]: v for k, v in st.items() if k.startswith("n_call_")}
+        fun_total = sum(t_fun.values())
+        parts = ", ".join(f"{k} {v * 1e3:.2f} ms/{n_fun.get(k, 0)}" for k, v in t_fun.items() if v > 0)
+        print(
+            f"[proposed] last solve: NLP function evaluations {_ms(fun_total)} of {_ms(times[-1])} "
+            f"({parts}); IPOPT itself (KKT factorization/solves, vector algebra) {_ms(times[-1] - fun_total)}"
+        )
+
+    # 2. the same NLP through casadi.Opti (MX, not lifted)
+    f_opti, C_opti, opti_times, opti_build, opti_stats = time_opti(task, bounds, options, u_max)
+    opti_med = statistics.median(opti_times)
+    ratio = opti_med / solve_med
+    diff = f_opti - res.objective
+    agree = abs(diff) <= OBJ_TOL
+    print(
+        f"[opti] build {opti_build:.3f} s; {N_OPTI} opti.solve(): median {_ms(opti_med)} "
+        f"(first, which also creates the nlpsol: {_ms(opti_times[0])}; later: {', '.join(_ms(t) for t in opti_times[1:])}); "
+        f"{opti_stats.get('iter_count')} IPOPT iterations; status {opti_stats.get('return_status')}"
+    )
+    print(f"[opti] ratio Opti / ours = {ratio:.1f}x")
+    print(
+        f"[check] objective ours {res.objective:.10f}, Opti {f_opti:.10f}, difference {diff:+.3e} -> "
+        f"{'agree' if agree else 'DIFFER'} within {OBJ_TOL:g}; max |C_ours - C_opti| "
+        f"{np.abs(res.tube.center_points - C_opti).max():.3e}"
+    )
+    if not agree:
+        print(
+            "[check] the formulations reach different local optima of the non-convex NLP "
+            "(their IPOPT iterates differ); both are IPOPT KKT points at tol "
+            f"{options.tol:g}"
+        )
+
+    # 3. simulation speed, unsaturated PPC on the synthesized tube
+    controller = controller_from_config(config, task.m, saturated=False)
+    cfg_sim = simulation_options_from_config(config, task.m)
+    sim_1ms = SimulationOptions(
+        dt=0.001, control_period=0.001, initial_state=cfg_sim.initial_state, disturbance=cfg_sim.disturbance
+    )
+    factor_1ms, wall_1ms, log_1ms = time_simulation(res.tube, controller, sim_1ms)
+    factor_cfg, wall_cfg, log_cfg = time_simulation(res.tube, controller, cfg_sim)
+    print(
+        f"[sim] dt 1 ms, control period 1 ms: t_c {res.tube.t_c} s in {wall_1ms:.3f} s wall = "
+        f"{factor_1ms:.1f}x real time (status {log_1ms.status}, {len(log_1ms.t)} samples)"
+    )
+    print(
+        f"[sim] dt {cfg_sim.dt * 1e3:g} ms, control period {cfg_sim.control_period * 1e3:g} ms (config): "
+        f"{wall_cfg:.3f} s wall = {factor_cfg:.1f}x real time (status {log_cfg.status}, {len(log_cfg.t)} samples)"
+    )
+
+    if "--explore" in sys.argv[1:]:
+        explore_ipopt_options(task, bounds, options, u_max)
+
+    print(
+        json.dumps(
+            {
+                "solve_ms_median": round(solve_med * 1e3, 3),
+                "opti_ratio": round(ratio, 2),
+                "sim_realtime_factor": round(factor_1ms, 2),
+            }
+        )
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
