@@ -561,9 +561,13 @@ def search(
     cand.insert(0, "rank", np.arange(1, len(cand) + 1))
 
     n_cells = len(CELLS)
-    ok = cand[(cand["status"] == "completed") & np.isfinite(cand["J_confirmed"]) & (cand["n_params"] < n_cells)]
-    if ok.empty:
-        raise RuntimeError("replay search: no eligible candidate completed the replay inside the tube")
+    done = cand[(cand["status"] == "completed") & np.isfinite(cand["J_confirmed"])]
+    if done.empty:
+        raise RuntimeError("replay search: no confirmed candidate completed the replay inside the tube")
+    ok = done[done["n_params"] < n_cells]
+    eligible_found = not ok.empty
+    if not eligible_found:  # only over-parameterized families were searched: take the best of them
+        ok = done
     j_best = float(ok["J_confirmed"].min())
     near = ok[ok["J_confirmed"] <= j_best * (1.0 + tie_rel) + 1e-12].copy()
     near["_not_round"] = ~near["round_period"]
@@ -587,6 +591,7 @@ def search(
         "confirm_top": confirm_top,
         "confirm_dt": confirm_dt,
         "tie_rel": tie_rel,
+        "eligible_found": eligible_found,
         "J_best_eligible": j_best,
         "near_equal_ranks": [int(v) for v in near["rank"]],
         "chosen_rank": int(chosen["rank"]),

@@ -19,29 +19,43 @@ wildcard_constraints:
     method="|".join(METHODS),
 
 
+def canonical(obj):
+    """Mappings with sorted keys, recursively: Snakemake compares params by their text,
+    so the order of keys in a config file must not trigger a rerun."""
+    if isinstance(obj, dict):
+        return {k: canonical(obj[k]) for k in sorted(obj)}
+    if isinstance(obj, list):
+        return [canonical(v) for v in obj]
+    return obj
+
+
 def sections(*names):
     """The named top-level config sections (a plain dict for params:)."""
-    return {name: config[name] for name in names}
+    return canonical({name: config[name] for name in names})
 
 
 def synthesis_params(method):
     if method == "proposed":
-        return {
-            "task": config["task"],
-            "system": config["system"],
-            "controller": {"u_max": config["controller"]["u_max"]},
-            "synthesis": {"proposed": config["synthesis"]["proposed"]},
-        }
-    return {"task": config["task"], "synthesis": {"das": config["synthesis"]["das"]}}
+        return canonical(
+            {
+                "task": config["task"],
+                "system": config["system"],
+                "controller": {"u_max": config["controller"]["u_max"]},
+                "synthesis": {"proposed": config["synthesis"]["proposed"]},
+            }
+        )
+    return canonical({"task": config["task"], "synthesis": {"das": config["synthesis"]["das"]}})
 
 
 def certificate_params():
-    return {
-        "task": config["task"],
-        "system": config["system"],
-        "controller": {"u_max": config["controller"]["u_max"]},
-        "synthesis": config["synthesis"],
-    }
+    return canonical(
+        {
+            "task": config["task"],
+            "system": config["system"],
+            "controller": {"u_max": config["controller"]["u_max"]},
+            "synthesis": config["synthesis"],
+        }
+    )
 
 
 def unsaturated_logs():

@@ -4,6 +4,8 @@ rule effort_table:
         **unsaturated_logs(),
     output:
         csv=f"{RESULTS}/effort.csv",
+    conda:
+        "../envs/stt.yaml"
     log:
         f"{RESULTS}/jobs/effort-table.log",
     script:
@@ -25,6 +27,8 @@ rule figures:
         log_labels=list(all_logs()),
         u_max=config["controller"]["u_max"],
         task=sections("task"),
+    conda:
+        "../envs/stt.yaml"
     log:
         f"{RESULTS}/jobs/figures.log",
     script:
@@ -37,6 +41,8 @@ rule latex_table:
         csv=f"{RESULTS}/effort.csv",
     output:
         tex=f"{FIGURES}/table.tex",
+    conda:
+        "../envs/stt.yaml"
     log:
         f"{RESULTS}/jobs/latex-table.log",
     script:
@@ -56,7 +62,9 @@ rule reproduction_report:
     params:
         methods=METHODS,
         u_max=config["controller"]["u_max"],
-        run=RUN,
+        label=f"run `{RUN}`",
+    conda:
+        "../envs/stt.yaml"
     log:
         f"{RESULTS}/jobs/reproduction-report.log",
     script:

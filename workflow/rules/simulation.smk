@@ -8,6 +8,8 @@ rule simulate:
         cfg=sections("task", "controller", "simulation"),
         method=lambda wc: wc.method,
         saturated=False,
+    conda:
+        "../envs/stt.yaml"
     log:
         f"{RESULTS}/jobs/simulate-{{method}}.log",
     script:
@@ -24,6 +26,8 @@ rule simulate_saturated:
         cfg=sections("task", "controller", "simulation"),
         method="proposed",
         saturated=True,
+    conda:
+        "../envs/stt.yaml"
     log:
         f"{RESULTS}/jobs/simulate-proposed-saturated.log",
     script:
@@ -38,6 +42,8 @@ rule replay_published:
         table=f"{RESULTS}/replay.csv",
     params:
         cfg=sections("controller", "simulation"),
+    conda:
+        "../envs/stt.yaml"
     log:
         f"{RESULTS}/jobs/replay-published.log",
     script:

@@ -5,6 +5,8 @@ rule synthesize:
     params:
         cfg=lambda wc: synthesis_params(wc.method),
         method=lambda wc: wc.method,
+    conda:
+        "../envs/stt.yaml"
     log:
         f"{RESULTS}/jobs/synthesize-{{method}}.log",
     script:
@@ -19,6 +21,8 @@ rule certify:
         certificate=f"{RESULTS}/certificates/{{method}}.json",
     params:
         cfg=certificate_params(),
+    conda:
+        "../envs/stt.yaml"
     log:
         f"{RESULTS}/jobs/certify-{{method}}.log",
     script:

@@ -13,6 +13,6 @@ with logged(snakemake.log[0]):
         tubes={m: load_json(p) for m, p in zip(methods, snakemake.input.tubes)},
         published=load_json(snakemake.input.reference),
         u_max=snakemake.params.u_max,
-        run=snakemake.params.run,
+        label=snakemake.params.label,
     )
     atomic_write_text(snakemake.output.md, text)
