@@ -31,12 +31,13 @@ task:
 
 # Bounds of Assumptions 1-2 for the output dynamics ydot = R(x3) u + d, per axis.
 # With x3 held at 0 (u3 = 0) R is the identity: f = 0, g_low = g_up = 1, p2 = 0
-# (single-integrator output). d_up is the bound of simulation.disturbance below.
+# (single-integrator output). d_up is the bound of simulation.disturbance below
+# (|d_i| of the constant disturbance found by the replay).
 system:
   f_up: [0.0, 0.0]
   g_up: [1.0, 1.0]
   g_low: [1.0, 1.0]
-  d_up: [0.05, 0.05]
+  d_up: [0.075, 0.152]
 
 controller:
   # Section Comparison: K = diag(1.5, 1.5).
@@ -85,12 +86,14 @@ simulation:
   # RK4 integration step (s).
   dt: 0.001
   # Controller and logging period (s); the control is held (zero-order hold) in
-  # between. Chosen by the replay of the published tube (README "Replay").
-  control_period: 0.025
-  # x = (x1, x2, x3); y(0) = (x1, x2). The published C0.
-  initial_state: [1.5, 0.5, 0.0]
-  # Not published. Model: none | constant {value} | sinusoid {amplitude, frequency_hz,
-  # phase} | random {bound, seed, hold_s} (seeded, bounded, piecewise constant).
+  # between. Not published: period, x(0) and disturbance below are the best fit of the
+  # replay of the published tube to the paper's "Proposed" column (benchmarks/
+  # replay_search.py; residuals in paper_figures/reproduction.md).
+  control_period: 0.03
+  # x = (x1, x2, x3); y(0) = (x1, x2), 1 cm behind the published C0 (= delta).
+  initial_state: [1.4993, 0.49, 0.0]
+  # Model: none | constant {value} | sinusoid {amplitude, frequency_hz, phase} |
+  # random {bound, seed, hold_s} (seeded, bounded, piecewise constant) | outward {bound}.
   disturbance:
     model: constant
-    value: [0.0, 0.0]
+    value: [-0.075, -0.152]

@@ -442,7 +442,8 @@ def search(
     Each grid optimum whose objective is within ``refine_factor`` of that family's best
     grid objective is refined by :func:`_zoom` from its ``refine_top`` best grid points.
 
-    Stage 2: the ``confirm_top`` best (family, period) rows, with their settings rounded
+    Stage 2: the ``confirm_top`` best (family, period) rows and the best row of every
+    family, with their settings rounded
     (``ROUND_DIGITS``), are replayed by :func:`stt.simulate.simulate` at
     ``dt = confirm_dt`` (if ``P`` is a multiple of it, else ``dt = P``) and ranked by that
     confirmed objective.
@@ -543,7 +544,8 @@ def search(
     cand["confirmed_dt"] = np.nan
     cand["J_confirmed"] = np.nan
     cand["status"] = ""
-    for i in range(min(confirm_top, len(cand))):
+    to_confirm = sorted(set(range(min(confirm_top, len(cand)))) | set(cand.groupby("family").head(1).index))
+    for i in to_confirm:
         r = cand.iloc[i]
         period = float(r["control_period"])
         ratio = period / confirm_dt

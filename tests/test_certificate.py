@@ -113,7 +113,7 @@ def test_published_tube_rates_and_actuator(published, task, bounds):
     # the true sup is below the control-point bound the NLP uses
     assert np.all(np.array(cs.data["per_axis_max"]) <= np.array(cs.data["control_point_bound"]) + 1e-12)
     np.testing.assert_allclose(wr.data["per_axis_min"], wrate, atol=1e-4)
-    rhs = 2.0 * 1.0 - 0.05
+    rhs = bounds.alpha("paper") * 1.0 - bounds.beta()
     np.testing.assert_allclose(act.data["per_axis_margin"], rhs - (speed - wrate), atol=2e-4)
     assert act.passed and act.detail == "proved"
     pointwise = (np.abs(published.center_rate(t)) - published.width_rate(t)).max(axis=1)
@@ -317,7 +317,7 @@ def test_json_report_deterministic_and_finite(published, task, bounds, tmp_path)
     assert doc["passed"] is False and doc["failed"] == ["width"]
     assert doc["tube_kind"] == "bernstein"
     assert doc["tolerance"] == 1e-4
-    assert doc["parameters"] == {"w_min": 0.4, "u_max": [1.0, 1.0], "alpha": [2.0, 2.0], "beta": [0.05, 0.05]}
+    assert doc["parameters"] == {"w_min": 0.4, "u_max": [1.0, 1.0], "alpha": [2.0, 2.0], "beta": bounds.beta().tolist()}
     assert doc["task"] == task.to_dict()
     assert [o["A"] for o in doc["task"]["obstacles"]] == [list(map(list, o.A)) for o in task.obstacles]
     assert set(doc["conditions"]) == {

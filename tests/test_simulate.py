@@ -1,7 +1,8 @@
 """Tests for stt.simulate (with stt.control and stt.dynamics): PPC tracking of tubes.
 
 The tubes are the one synthesized from config/config.yaml (built once per module) and
-the paper's published tube (../shared/reference/paper_published.json).
+the paper's published tube (reference/paper_published.json, a copy of
+../shared/reference/paper_published.json).
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ from stt.task import system_bounds_from_config, task_from_config
 from stt.tube import BernsteinTube
 
 CONFIG_PATH = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
-PUBLISHED = Path(__file__).resolve().parents[2] / "shared" / "reference" / "paper_published.json"
+PUBLISHED = Path(__file__).resolve().parents[1] / "reference" / "paper_published.json"
+SHARED = Path(__file__).resolve().parents[2] / "shared" / "reference" / "paper_published.json"
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +62,7 @@ def tube(config, task, bounds) -> BernsteinTube:
 @pytest.fixture(scope="module")
 def published_tube() -> BernsteinTube:
     if not PUBLISHED.is_file():
-        pytest.skip(f"published reference data not found at {PUBLISHED} (expected ../shared next to the repository)")
+        pytest.fail(f"published reference data missing: {PUBLISHED}")
     doc = json.loads(PUBLISHED.read_text())["published_proposed_tube"]
     return BernsteinTube(doc["center_control_points"], doc["width_control_points"], 7.5)
 
@@ -104,7 +106,7 @@ def test_unsaturated_controller_tracks_the_published_tube(config, task, sim_opti
     assert log.status == "completed" and log.events == []
     assert log.t[-1] == pytest.approx(published_tube.t_c)
     assert np.abs(log.e).max() < 1.0
-    np.testing.assert_allclose(log.y[0], published_tube.center(0.0), atol=1e-12)
+    np.testing.assert_allclose(log.y[0], sim_options.initial_state[:2], atol=1e-12)
     _assert_finite_log(log)
 
 
@@ -186,3 +188,8 @@ def test_simulation_options_validation(config, task):
 def test_initial_state_size_must_match_the_system(tube):
     with pytest.raises(ValueError, match=r"simulation\.initial_state"):
         simulate(tube, PPController((1.5, 1.5), (1.0, 1.0)), SimulationOptions(initial_state=(1.5, 0.5)))
+
+
+@pytest.mark.skipif(not SHARED.is_file(), reason=f"no shared reference beside the repository ({SHARED})")
+def test_the_vendored_reference_is_the_shared_one():
+    assert json.loads(PUBLISHED.read_text()) == json.loads(SHARED.read_text())

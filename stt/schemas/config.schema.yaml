@@ -120,7 +120,7 @@ properties:
     required: [initial_state]
     properties:
       dt: {type: number, exclusiveMinimum: 0, default: 0.001}
-      control_period: {type: number, exclusiveMinimum: 0, default: 0.025}
+      control_period: {type: number, exclusiveMinimum: 0, default: 0.03}
       initial_state: {$ref: "#/definitions/vector"}
       disturbance:
         type: object

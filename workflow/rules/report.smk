@@ -63,6 +63,7 @@ rule reproduction_report:
         methods=METHODS,
         u_max=config["controller"]["u_max"],
         label=f"run `{RUN}`",
+        simulation=sections("simulation")["simulation"],
     conda:
         "../envs/stt.yaml"
     log:

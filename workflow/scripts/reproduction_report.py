@@ -14,5 +14,6 @@ with logged(snakemake.log[0]):
         published=load_json(snakemake.input.reference),
         u_max=snakemake.params.u_max,
         label=snakemake.params.label,
+        simulation=snakemake.params.simulation,
     )
     atomic_write_text(snakemake.output.md, text)

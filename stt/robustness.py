@@ -1,0 +1,592 @@
+"""Robustness of the proposed tube under bounded disturbances, saturated PPC (NumPy + pandas).
+
+This is where the feasibility condition of the paper is *tested* rather than assumed.
+The paper (eq. ``stt_derived_actuator_constr``, imposed as eq.
+``stt_opt_actuator_constraints``) claims that a tube with
+
+    cdot_max - wdot_min <= alpha u_max - beta,   alpha = g_up + g_low,
+                                                  beta  = f_up + g_up p2 + d_up
+
+is tracked by the saturated law of eq. ``control_scheme``
+(``u = -u_max (2/pi) arctan(K eps)``) for every disturbance ``|d| <= d_up``. We
+simulate exactly that: the proposed tube, synthesized with ``alpha_mode`` ``paper``
+(``g_up + g_low``) and ``conservative`` (``g_low``), tracked by the saturated
+controller under
+
+* ``random``: seeded, bounded, piecewise-constant disturbances (``stt.dynamics``,
+  ``Disturbance("random", bound=d_up, seed=seed + i, hold_s=h)``), ``n`` runs for
+  each hold time ``h`` in :data:`HOLD_TIMES_S`;
+* ``outward``: the worst case that pushes every output away from the tube centre at
+  every instant (every RK4 stage), with ``|d_i| = d_up,i``;
+* ``constant``: the four constant corners ``(+-d_up,1, +-d_up,2)``.
+
+Hold times (:data:`HOLD_TIMES_S` = 0.025, 0.1, 1.0 s): the controller's ZOH period
+in the paper config (a new value every control sample: the fastest change the
+digital loop can see), the model's default 0.1 s, and 1 s, slower than the closed
+loop (near ``e = 0`` the saturated PPC acts like a gain of ``(4/pi) K u_max / w``,
+about 4.8 1/s for K = 1.5, u_max = 1, w = 0.4, i.e. ~0.2 s), so the disturbance acts
+as a slowly switching bias, the harder case for a PPC; fast disturbances average out.
+
+Per run (``monte_carlo``): status, the exit time, output and ``e`` if the output left
+the tube (an event, never a NaN), ``max |e_i|`` at the controller samples (what the
+MCAP log holds), ``max |e|`` over every RK4 step (the resolution at which exits are
+detected), and ``max |u_i| / u_max,i``.
+
+The actuator margin of each tube is evaluated with the tube's *true*
+``max_t |cdot_i(t)|`` and ``min_t wdot_i(t)`` (the synthesis variables ``cdot_max``,
+``wdot_min`` are only bounds and can be slack): attained values on a 1 ms grid, and a
+rigorous hull bound from :mod:`stt.bernstein` on 256 subintervals, which gives
+``margin_lower_bound``.
+
+Batched simulator: :func:`simulate_batch` runs many disturbances on one tube at once,
+vectorized over runs with NumPy, with the scheme of :func:`stt.simulate.simulate`
+(RK4 at ``dt``, zero-order hold at ``control_period``, exit check after every RK4
+step, outward disturbance evaluated at each stage). One ``simulate`` call of the paper
+scenario takes ~0.05 s, and the study runs ~600 disturbances per tube and ~6 tubes,
+so the loop of ``simulate`` calls would take minutes; the batch takes ~1 s per tube.
+It agrees with ``simulate`` to ~1e-15 (tested to 1e-9).
+
+Variants (:data:`VARIANTS`): besides the config's task, the same study on a *fast*
+task (``t_c = 4 s``) and on a *weak actuator* (``u_max = 0.6``), chosen before any
+result was seen: there the paper's ``alpha = 2`` admits centre speeds near
+``2 u_max - d_up`` that a controller saturated at ``u_max`` cannot follow, so the
+condition is active or near active and the difference between the two alpha modes
+shows. A synthesis the mode declares infeasible is a result (``synthesis`` column),
+not an error.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, replace
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from . import bernstein
+from .control import PPController
+from .dynamics import Disturbance, OmnidirectionalRobot
+from .simulate import SimulationOptions
+
+__all__ = [
+    "HOLD_TIMES_S",
+    "VARIANTS",
+    "BatchResult",
+    "simulate_batch",
+    "monte_carlo",
+    "tube_margins",
+    "summarize",
+    "run_study",
+    "study",
+    "write_table",
+    "robustness_section",
+]
+
+HOLD_TIMES_S: tuple[float, ...] = (0.025, 0.1, 1.0)
+
+# name -> {dotted config key: value}; "default" is the config as given.
+VARIANTS: dict[str, dict[str, Any]] = {
+    "default": {},
+    "fast t_c=4": {"task.t_c": 4.0},
+    "weak u_max=0.6": {"controller.u_max": [0.6, 0.6]},
+}
+
+_E_CLIP = 1e6  # |e| reported for a non-finite error (as stt.simulate does)
+
+
+# --------------------------------------------------------------------------- batched simulator
+
+
+@dataclass
+class BatchResult:
+    """What :func:`simulate_batch` measured, one entry per run (arrays of length ``n_runs``).
+
+    ``exit_t``/``exit_axis``/``exit_e`` are NaN/-1/NaN for runs that completed;
+    ``max_abs_e_samples`` is NaN for a run that left the tube before its first sample.
+    """
+
+    completed: np.ndarray  # (R,) bool
+    exit_t: np.ndarray  # (R,)
+    exit_axis: np.ndarray  # (R,) int, -1 if none
+    exit_e: np.ndarray  # (R,)
+    max_abs_e_samples: np.ndarray  # (R, m) at the controller samples (the log's e)
+    max_abs_e_steps: np.ndarray  # (R,) over every RK4 step and axis, incl. the exit step
+    max_abs_u: np.ndarray  # (R, m) at the controller samples (the log's u)
+    n_samples: np.ndarray  # (R,) logged controller samples
+    final_x: np.ndarray  # (R, n) state at the end (t_c, or the exit)
+
+
+def _disturbance_tables(disturbances: Sequence[Disturbance], grid: np.ndarray, m: int):
+    """Per run: a padded table of values and, per distinct index pattern, the table row
+    used at each grid time (the same lookup as ``Disturbance.on_grid``)."""
+    tables, row_keys, patterns = [], [], {}
+    for dist in disturbances:
+        if dist.m != m:
+            raise ValueError(f"disturbance has m = {dist.m}, the system has {m} outputs")
+        if dist.model == "random":
+            table = dist.random_table(float(grid[-1]))
+            key = ("random", dist.hold_s, len(table))
+            if key not in patterns:
+                patterns[key] = np.minimum((grid / dist.hold_s).astype(int), len(table) - 1)
+        elif dist.model in ("none", "constant", "outward"):
+            table = dist.on_grid(np.zeros(1)) if dist.model != "outward" else np.zeros((1, m))
+            key = ("const",)
+            if key not in patterns:
+                patterns[key] = np.zeros(grid.size, dtype=int)
+        elif dist.model == "sinusoid":
+            table = dist.on_grid(grid)
+            key = ("grid",)
+            if key not in patterns:
+                patterns[key] = np.arange(grid.size)
+        else:  # pragma: no cover - Disturbance validates its model
+            raise ValueError(f"unsupported disturbance model {dist.model!r}")
+        tables.append(table)
+        row_keys.append(key)
+    keys = list(patterns)
+    length = max(len(t) for t in tables)
+    T = np.zeros((len(tables), length, m))
+    for r, t in enumerate(tables):
+        T[r, : len(t)] = t
+    idx = np.stack([patterns[k] for k in keys])  # (P, n_grid)
+    run_pattern = np.array([keys.index(k) for k in row_keys], dtype=int)
+    return T, idx, run_pattern
+
+
+def simulate_batch(tube, controller: PPController, options: SimulationOptions, disturbances: Sequence[Disturbance], *,
+                   system=None) -> BatchResult:
+    """Run :func:`stt.simulate.simulate` for every disturbance at once (``options.disturbance``
+    is ignored; run ``r`` uses ``disturbances[r]``), vectorized over runs.
+
+    Same scheme as ``simulate``: the PPC samples the output every ``control_period`` and
+    holds its command (ZOH); the plant is integrated with RK4 at ``dt``; a run stops at
+    ``t_c`` or when ``|e_i| >= 1`` after an RK4 step (or at a controller sample), which is
+    recorded as its exit. Only the omnidirectional robot is implemented here.
+    """
+    system = system or OmnidirectionalRobot()
+    if not isinstance(system, OmnidirectionalRobot):
+        raise ValueError("simulate_batch implements the omnidirectional robot only; use stt.simulate.simulate")
+    m, n = system.n_output, system.n_state
+    R = len(disturbances)
+    if R == 0:
+        raise ValueError("simulate_batch: no disturbances given")
+    x0 = np.array(options.initial_state, dtype=float)
+    if x0.size != n:
+        raise ValueError(f"simulation.initial_state: needs {n} values for this system, got {x0.size}")
+    n_ctrl = int(math.floor(tube.t_c / options.control_period + 1e-9))
+    h, sub = options.dt, options.substeps
+    half = h / 2.0
+    n_steps = n_ctrl * sub
+    grid = np.arange(2 * n_steps + 1) * (h / 2.0)
+    centers, widths = tube.center(grid).T.copy(), tube.width(grid).T.copy()  # (G, m)
+    T, idx, run_pattern = _disturbance_tables(disturbances, grid, m)
+    outward_all = np.array([d.model == "outward" for d in disturbances])
+    bound_all = np.array([d.bound if d.model == "outward" else (0.0,) * m for d in disturbances], dtype=float)
+    K = np.array(controller.K)
+    u_max = np.array(controller.u_max)
+    gain = -u_max * (2.0 / math.pi)  # evaluated as in PPController: (-u_max * (2/pi)) * atan(K eps)
+
+    completed = np.zeros(R, dtype=bool)
+    exit_t = np.full(R, np.nan)
+    exit_axis = np.full(R, -1, dtype=int)
+    exit_e = np.full(R, np.nan)
+    max_e = np.full((R, m), -np.inf)
+    max_e_step = np.zeros(R)
+    max_u = np.full((R, m), -np.inf)
+    n_samples = np.zeros(R, dtype=int)
+    final_x = np.tile(x0, (R, 1))
+
+    # Working set: the runs still inside the tube.
+    ids = np.arange(R)
+    x = np.tile(x0, (R, 1))
+    T_a, pat_a, out_a, b_a = T, run_pattern, outward_all, bound_all
+    rows = np.arange(R)
+
+    def clip_e(e):
+        e = np.where(np.isnan(e), _E_CLIP, e)
+        return np.clip(e, -_E_CLIP, _E_CLIP)
+
+    def retire(mask, t, e_rows):
+        """Record exits of the working-set rows in ``mask`` and drop them."""
+        nonlocal ids, x, T_a, pat_a, out_a, b_a, rows
+        bad_axis = ~(np.abs(e_rows[mask]) < 1.0)
+        axis = np.argmax(bad_axis, axis=1)  # first axis that left, as simulate reports
+        gone = ids[mask]
+        exit_t[gone] = t
+        exit_axis[gone] = axis
+        exit_e[gone] = clip_e(e_rows[mask][np.arange(axis.size), axis])
+        final_x[gone] = x_keep_for_exit[mask]
+        keep = ~mask
+        ids, T_a, pat_a, out_a, b_a = ids[keep], T_a[keep], pat_a[keep], out_a[keep], b_a[keep]
+        rows = np.arange(ids.size)
+        return keep
+
+    def derivative(xs, u0, u1, d):
+        c, s = np.cos(xs[:, 2]), np.sin(xs[:, 2])
+        out = np.empty_like(xs)
+        out[:, 0] = c * u0 - s * u1 + d[:, 0]
+        out[:, 1] = s * u0 + c * u1 + d[:, 1]
+        out[:, 2] = 0.0  # d_3 = 0 (the disturbance acts on the outputs), u_3 = 0
+        return out
+
+    for k in range(n_ctrl + 1):
+        if ids.size == 0:
+            break
+        i0 = 2 * k * sub
+        t_k = k * options.control_period
+        e = (x[:, :m] - centers[i0]) / widths[i0]
+        bad = ~np.all(np.abs(e) < 1.0, axis=1)
+        if bad.any():
+            x_keep_for_exit = x
+            keep = retire(bad, t_k, e)
+            x, e = x[keep], e[keep]
+            if ids.size == 0:
+                break
+        if controller.saturated:
+            u = gain * np.arctan(K * np.log((1.0 + e) / (1.0 - e)))
+        else:
+            u = -K * np.log((1.0 + e) / (1.0 - e))
+        max_e[ids] = np.maximum(max_e[ids], np.abs(e))
+        max_u[ids] = np.maximum(max_u[ids], np.abs(u))
+        n_samples[ids] += 1
+        if k == n_ctrl:
+            break
+        u0, u1 = u[:, 0].copy(), u[:, 1].copy()
+        # The disturbance over this control period for the working set: (A, 2 sub + 1, m).
+        D = T_a[rows[:, None], idx[pat_a][:, i0: i0 + 2 * sub + 1]]
+        any_out = bool(out_a.any())
+
+        def d_at(j, xs):
+            d = D[:, j]
+            if any_out:
+                push = np.where(xs[:, :m] >= centers[i0 + j], b_a, -b_a)
+                d = np.where(out_a[:, None], push, d)
+            return d
+
+        for s in range(sub):
+            j = 2 * s
+            k1 = derivative(x, u0, u1, d_at(j, x))
+            x2 = x + half * k1
+            k2 = derivative(x2, u0, u1, d_at(j + 1, x2))
+            x3 = x + half * k2
+            k3 = derivative(x3, u0, u1, d_at(j + 1, x3))
+            x4 = x + h * k3
+            k4 = derivative(x4, u0, u1, d_at(j + 2, x4))
+            x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            gi = i0 + j + 2
+            e_s = (x[:, :m] - centers[gi]) / widths[gi]
+            abs_e = np.abs(e_s)
+            max_e_step[ids] = np.maximum(max_e_step[ids], np.nan_to_num(abs_e, nan=_E_CLIP, posinf=_E_CLIP).max(axis=1))
+            bad = ~np.all(abs_e < 1.0, axis=1)
+            if bad.any():
+                x_keep_for_exit = x
+                keep = retire(bad, gi * half, e_s)
+                x, u0, u1, D = x[keep], u0[keep], u1[keep], D[keep]
+                if ids.size == 0:
+                    break
+        if ids.size == 0:
+            break
+    completed[ids] = True
+    final_x[ids] = x
+    max_e[n_samples == 0] = np.nan
+    max_u[n_samples == 0] = np.nan
+    np.minimum(max_e_step, _E_CLIP, out=max_e_step)
+    return BatchResult(completed, exit_t, exit_axis, exit_e, max_e, max_e_step, max_u, n_samples, final_x)
+
+
+# --------------------------------------------------------------------------- Monte Carlo
+
+
+def _as_holds(hold_s) -> tuple[float, ...]:
+    holds = (hold_s,) if isinstance(hold_s, (int, float)) else tuple(hold_s)
+    if not holds or any(not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0) for v in holds):
+        raise ValueError(f"robustness.hold_s: need positive hold times in seconds, got {hold_s!r}")
+    return tuple(float(v) for v in holds)
+
+
+def _disturbance_set(d_up, *, n: int, seed: int, holds, m: int, outward: bool, corners: bool):
+    """The runs of one Monte Carlo: ``(dist, kind, hold_s, seed, corner)`` per run."""
+    bound = tuple(float(v) for v in d_up)
+    runs = []
+    for hold in holds:
+        for i in range(n):
+            runs.append((Disturbance("random", bound=bound, seed=seed + i, hold_s=hold, m=m), "random", hold, seed + i, ""))
+    if outward:
+        runs.append((Disturbance("outward", bound=bound, m=m), "outward", None, None, ""))
+    if corners:
+        for signs in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
+            value = tuple(s * b for s, b in zip(signs, bound))
+            label = "".join("+" if s > 0 else "-" for s in signs)
+            runs.append((Disturbance("constant", value_=value, m=m), "constant", None, None, label))
+    return runs
+
+
+def monte_carlo(tube, controller: PPController, options: SimulationOptions, *, d_up, n: int, seed: int,
+                hold_s=HOLD_TIMES_S, outward: bool = True, corners: bool = True) -> pd.DataFrame:
+    """``n`` seeded random disturbances per hold time (``seed + i``, ``|d_i| <= d_up,i``),
+    the ``outward`` worst case and the four constant corners, tracked by ``controller``.
+
+    Runs :func:`simulate_batch` (the same scheme as :func:`stt.simulate.simulate`).
+    One row per run: ``kind``, ``hold_s``, ``seed``, ``corner``, ``status``
+    (``completed`` | ``tube_exit``), ``exit_t``, ``exit_output``, ``exit_e`` (missing
+    when completed), ``max_abs_e`` (every RK4 step, both axes), ``max_abs_e_y<i>`` and
+    ``u_ratio_u<i>`` = ``max |u_i| / u_max,i`` at the controller samples.
+    """
+    m = len(controller.u_max)
+    if not (isinstance(n, int) and n >= 0):
+        raise ValueError(f"robustness.n_monte_carlo: must be an integer >= 0, got {n!r}")
+    d_up = np.asarray(d_up, dtype=float).reshape(-1)
+    if d_up.size != m or np.any(d_up < 0) or not np.all(np.isfinite(d_up)):
+        raise ValueError(f"system.d_up: need {m} finite values >= 0, got {d_up.tolist()}")
+    runs = _disturbance_set(d_up, n=n, seed=int(seed), holds=_as_holds(hold_s), m=m, outward=outward, corners=corners)
+    res = simulate_batch(tube, controller, options, [r[0] for r in runs])
+    u_max = np.array(controller.u_max)
+    data: dict[str, Any] = {
+        "kind": [r[1] for r in runs],
+        "hold_s": pd.array([r[2] for r in runs], dtype="Float64"),
+        "seed": pd.array([r[3] for r in runs], dtype="Int64"),
+        "corner": [r[4] for r in runs],
+        "status": np.where(res.completed, "completed", "tube_exit"),
+        "exit_t": pd.array([None if c else v for c, v in zip(res.completed, res.exit_t)], dtype="Float64"),
+        "exit_output": [None if c else f"y{a + 1}" for c, a in zip(res.completed, res.exit_axis)],
+        "exit_e": pd.array([None if c else v for c, v in zip(res.completed, res.exit_e)], dtype="Float64"),
+        "max_abs_e": res.max_abs_e_steps,
+    }
+    for i in range(m):
+        data[f"max_abs_e_y{i + 1}"] = pd.array([None if not np.isfinite(v) else v for v in res.max_abs_e_samples[:, i]], dtype="Float64")
+    for i in range(m):
+        ratio = res.max_abs_u[:, i] / u_max[i]
+        data[f"u_ratio_u{i + 1}"] = pd.array([None if not np.isfinite(v) else v for v in ratio], dtype="Float64")
+    return pd.DataFrame(data)
+
+
+# --------------------------------------------------------------------------- tube margins
+
+
+def _abs_max_bounds(points: np.ndarray, t_c: float, pieces: int = 256) -> tuple[np.ndarray, np.ndarray]:
+    """Per row: attained ``max_t |p(t)|`` on a 1 ms grid, and a hull upper bound."""
+    tau = np.linspace(0.0, 1.0, max(2, int(round(t_c / 0.001)) + 1))
+    attained = np.abs(bernstein.evaluate(points, tau)).max(axis=-1)
+    edges = np.linspace(0.0, 1.0, pieces + 1)
+    upper = np.max([np.abs(bernstein.restrict(points, a, b)).max(axis=-1) for a, b in zip(edges[:-1], edges[1:])], axis=0)
+    return attained, np.maximum(upper, attained)
+
+
+def _min_bounds(points: np.ndarray, t_c: float, pieces: int = 256) -> tuple[np.ndarray, np.ndarray]:
+    """Per row: attained ``min_t p(t)`` on a 1 ms grid, and a hull lower bound."""
+    tau = np.linspace(0.0, 1.0, max(2, int(round(t_c / 0.001)) + 1))
+    attained = bernstein.evaluate(points, tau).min(axis=-1)
+    edges = np.linspace(0.0, 1.0, pieces + 1)
+    lower = np.min([bernstein.restrict(points, a, b).min(axis=-1) for a, b in zip(edges[:-1], edges[1:])], axis=0)
+    return attained, np.minimum(lower, attained)
+
+
+def tube_margins(tube, *, u_max, alpha, beta, g_low) -> dict[str, np.ndarray]:
+    """The actuator margin ``alpha u_max - beta - (max_t |cdot| - min_t wdot)`` per axis with the
+    tube's true rates (eq. ``stt_derived_actuator_constr``), its rigorous lower bound, and the
+    margin with ``alpha = g_low`` (the conservative reading) for comparison."""
+    C, W = tube.bernstein_form()
+    dC = bernstein.derivative(C) / tube.t_c
+    dW = bernstein.derivative(W) / tube.t_c
+    speed, speed_up = _abs_max_bounds(dC, tube.t_c)
+    wrate, wrate_lo = _min_bounds(dW, tube.t_c)
+    u_max, alpha, beta, g_low = (np.asarray(v, dtype=float) for v in (u_max, alpha, beta, g_low))
+    return {
+        "cdot_max": speed,
+        "wdot_min": wrate,
+        "margin": alpha * u_max - beta - (speed - wrate),
+        "margin_lower_bound": alpha * u_max - beta - (speed_up - wrate_lo),
+        "margin_conservative": g_low * u_max - beta - (speed - wrate),
+    }
+
+
+# --------------------------------------------------------------------------- the study
+
+
+def _apply_overrides(cfg: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict:
+    out = copy.deepcopy(dict(cfg))
+    for dotted, value in overrides.items():
+        *path, last = dotted.split(".")
+        node = out
+        for p in path:
+            node = node[p]
+        node[last] = copy.deepcopy(value)
+    return out
+
+
+def _robustness_settings(cfg: Mapping[str, Any]) -> dict:
+    r = dict(cfg.get("robustness") or {})
+    return {
+        "n": int(r.get("n_monte_carlo", 200)),
+        "seed": int(r.get("seed", 0)),
+        "alpha_modes": tuple(r.get("alpha_modes", ("paper", "conservative"))),
+        "hold_s": _as_holds(r.get("hold_s", HOLD_TIMES_S)),
+    }
+
+
+_KIND_ORDER = {"random": 0, "outward": 1, "constant": 2}
+
+
+def summarize(runs: pd.DataFrame) -> pd.DataFrame:
+    """Per ``(variant, alpha_mode, kind, hold_s)``: runs, exits, earliest exit, worst
+    ``max |e|`` (every RK4 step) and worst ``max |u| / u_max`` over the runs."""
+    keys = ["variant", "alpha_mode", "kind", "hold_s"]
+    ratio_cols = [c for c in runs.columns if c.startswith("u_ratio_")]
+    rows = []
+    for key, g in runs.groupby(keys, dropna=False, sort=False):
+        exits = g["status"] == "tube_exit"
+        rows.append(dict(zip(keys, key)) | {
+            "runs": len(g),
+            "exits": int(exits.sum()),
+            "first_exit_t": g.loc[exits, "exit_t"].min() if exits.any() else None,
+            "worst_max_abs_e": float(g["max_abs_e"].max()),
+            "worst_u_ratio": float(g[ratio_cols].astype(float).max().max()),
+        })
+    return pd.DataFrame(rows)
+
+
+def _sort(df: pd.DataFrame) -> pd.DataFrame:
+    order = {name: i for i, name in enumerate(VARIANTS)}
+    variant_rank = df["variant"].map(lambda v: order.get(v, len(order)))
+    kind_rank = df["kind"].map(lambda k: _KIND_ORDER.get(k, 9))
+    hold = df["hold_s"].astype("Float64").fillna(-1.0)
+    rank = pd.DataFrame({"v": variant_rank, "vn": df["variant"], "a": df["alpha_mode"], "k": kind_rank, "h": hold})
+    if "seed" in df.columns:
+        rank["s"] = df["seed"].astype("Int64").fillna(-1)
+        rank["c"] = df["corner"]
+    idx = rank.sort_values(list(rank.columns), kind="mergesort").index
+    return df.loc[idx].reset_index(drop=True)
+
+
+def run_study(cfg: Mapping[str, Any], *, alpha_modes: Sequence[str] | None = None,
+              variants: Mapping[str, Mapping[str, Any]] | None = None, n: int | None = None, seed: int | None = None,
+              hold_s=None) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The robustness study: ``(summary, runs)``.
+
+    Reads ``task``, ``system``, ``controller``, ``synthesis.proposed``, ``simulation``
+    (step, control period, initial state; its disturbance is replaced) and
+    ``robustness`` (``n_monte_carlo``, ``seed``, ``alpha_modes``; keyword arguments win).
+    For each variant and alpha mode: synthesize the proposed tube with that mode, run
+    :func:`monte_carlo` with the saturated controller and ``d_up`` of ``system``.
+    """
+    from .errors import SynthesisError
+    from .simulate import controller_from_config, simulation_options_from_config
+    from .synthesis import proposed_options_from_config, synthesize_proposed
+    from .task import system_bounds_from_config, task_from_config
+
+    settings = _robustness_settings(cfg)
+    alpha_modes = tuple(alpha_modes if alpha_modes is not None else settings["alpha_modes"])
+    variants = dict(VARIANTS if variants is None else variants)
+    n = settings["n"] if n is None else n
+    seed = settings["seed"] if seed is None else seed
+    holds = settings["hold_s"] if hold_s is None else _as_holds(hold_s)
+
+    summaries, all_runs = [], []
+    for variant, overrides in variants.items():
+        cfg_v = _apply_overrides(cfg, overrides)
+        task = task_from_config(cfg_v)
+        bounds = system_bounds_from_config(cfg_v, task.m)
+        controller = controller_from_config(cfg_v, task.m, saturated=True)
+        sim = simulation_options_from_config(cfg_v, task.m)
+        u_max = np.array(controller.u_max)
+        base_options = proposed_options_from_config(cfg_v)
+        for mode in alpha_modes:
+            alpha, beta = bounds.alpha(mode), bounds.beta()
+            options = replace(base_options, alpha_mode=mode)
+            tube_cols: dict[str, Any] = {"t_c": task.t_c}
+            for i in range(task.m):
+                tube_cols[f"u_max_u{i + 1}"] = u_max[i]
+                tube_cols[f"alpha_y{i + 1}"] = alpha[i]
+                tube_cols[f"beta_y{i + 1}"] = beta[i]
+            try:
+                result = synthesize_proposed(task, bounds, options, u_max=u_max)
+            except SynthesisError as exc:
+                synthesis = f"infeasible ({exc.status})"
+                rows = _disturbance_set(bounds.d_up, n=n, seed=seed, holds=holds, m=task.m, outward=True, corners=True)
+                empty = pd.DataFrame({"kind": [r[1] for r in rows], "hold_s": pd.array([r[2] for r in rows], dtype="Float64")})
+                s = empty.drop_duplicates().reset_index(drop=True)
+                s = s.assign(variant=variant, alpha_mode=mode, runs=0, exits=0, first_exit_t=None,
+                             worst_max_abs_e=None, worst_u_ratio=None)
+                for col in ("cdot_max", "wdot_min", "margin"):
+                    for i in range(task.m):
+                        tube_cols[f"{col}_y{i + 1}"] = None
+                tube_cols["margin_lower_bound"] = None
+                tube_cols["margin_conservative"] = None
+                summaries.append(s.assign(synthesis=synthesis, **tube_cols))
+                continue
+            margins = tube_margins(result.tube, u_max=u_max, alpha=alpha, beta=beta, g_low=bounds.g_low)
+            for col in ("cdot_max", "wdot_min", "margin"):
+                for i in range(task.m):
+                    tube_cols[f"{col}_y{i + 1}"] = margins[col][i]
+            tube_cols["margin_lower_bound"] = float(margins["margin_lower_bound"].min())
+            tube_cols["margin_conservative"] = float(margins["margin_conservative"].min())
+            runs = monte_carlo(result.tube, controller, sim, d_up=bounds.d_up, n=n, seed=seed, hold_s=holds)
+            runs.insert(0, "alpha_mode", mode)
+            runs.insert(0, "variant", variant)
+            all_runs.append(runs)
+            summaries.append(summarize(runs).assign(synthesis="ok", **tube_cols))
+
+    summary = pd.concat(summaries, ignore_index=True)
+    first = ["variant", "alpha_mode", "kind", "hold_s", "synthesis", "runs", "exits", "first_exit_t",
+             "worst_max_abs_e", "worst_u_ratio"]
+    summary = summary[first + [c for c in summary.columns if c not in first]]
+    for col in summary.columns:
+        if col not in ("variant", "alpha_mode", "kind", "synthesis", "runs", "exits"):
+            summary[col] = summary[col].astype("Float64")
+    runs = pd.concat(all_runs, ignore_index=True) if all_runs else pd.DataFrame()
+    return _sort(summary), (_sort(runs) if len(runs) else runs)
+
+
+def study(cfg: Mapping[str, Any], *, alpha_modes: Sequence[str] | None = None, **kwargs) -> pd.DataFrame:
+    """The summary table of :func:`run_study`: one row per (variant, alpha mode, disturbance kind, hold time)."""
+    return run_study(cfg, alpha_modes=alpha_modes, **kwargs)[0]
+
+
+def write_table(df: pd.DataFrame, path) -> None:
+    """Deterministic CSV (fixed ``%.6f``, sorted rows, missing values as empty cells), written atomically."""
+    from .atomic import atomic_write_text
+
+    atomic_write_text(path, df.to_csv(index=False, float_format="%.6f", na_rep="", lineterminator="\n"))
+
+
+# --------------------------------------------------------------------------- report section
+
+
+def _f(v, fmt="{:.3f}") -> str:
+    return "n/a" if v is None or pd.isna(v) else fmt.format(float(v))
+
+
+def robustness_section(summary: pd.DataFrame) -> list[str]:
+    """The ``reproduction.md`` section (Markdown lines) from ``robustness.csv``."""
+    lines = ["## Robustness: the feasibility condition under disturbance", "",
+             "The proposed tube, synthesized with each alpha mode, tracked by the **saturated** PPC of "
+             "eq. control_scheme under disturbances bounded by d_up: seeded random (piecewise constant, "
+             "per hold time), the outward worst case (pushes away from the tube centre at every instant) "
+             "and the four constant corners (`results/<run>/robustness.csv`, per run in "
+             "`robustness_runs.csv`). max|e| is over every RK4 step (an exit has |e| >= 1); "
+             "the margins use the tube's true max|cdot| and min wdot.", "",
+             "| variant | alpha mode | disturbance | runs | tube exits | worst max\\|e\\| | worst max\\|u\\|/u_max "
+             "| margin (mode's alpha) | margin (alpha = g_low) |",
+             "|---|---|---|---:|---:|---:|---:|---:|---:|"]
+    for r in summary.itertuples(index=False):
+        dist = f"random, hold {r.hold_s:g} s" if r.kind == "random" else (
+            "outward worst case" if r.kind == "outward" else "constant corners")
+        margin = min(getattr(r, c) for c in summary.columns if c.startswith("margin_y")) if r.synthesis == "ok" else None
+        if r.synthesis != "ok":
+            lines.append(f"| {r.variant} | {r.alpha_mode} | {dist} | 0 | no tube: {r.synthesis} | | | | |")
+            continue
+        exits = f"**{r.exits}**" if r.exits else "0"
+        lines.append(f"| {r.variant} | {r.alpha_mode} | {dist} | {r.runs} | {exits} | {_f(r.worst_max_abs_e)} | "
+                     f"{_f(r.worst_u_ratio)} | {_f(margin)} | {_f(r.margin_conservative)} |")
+    ok = summary[summary["synthesis"] == "ok"]
+    lines.append("")
+    for (variant, mode), g in ok.groupby(["variant", "alpha_mode"], sort=False):
+        total, exits = int(g["runs"].sum()), int(g["exits"].sum())
+        verdict = "holds" if exits == 0 else "**does not hold**"
+        lines.append(f"- {variant}, alpha mode `{mode}`: {exits} tube exits in {total} runs; "
+                     f"the paper's claim (condition met => no exit, |u| <= u_max) {verdict} here.")
+    infeasible = summary[summary["synthesis"] != "ok"][["variant", "alpha_mode", "synthesis"]].drop_duplicates()
+    for r in infeasible.itertuples(index=False):
+        lines.append(f"- {r.variant}, alpha mode `{r.alpha_mode}`: the synthesis declares the task {r.synthesis}.")
+    return lines + [""]

@@ -1,0 +1,76 @@
+"""The paper's headline claim (Section Comparison), measured on the default config.
+
+Both tubes are tracked by the same unsaturated PPC, K = diag(1.5, 1.5), with the same
+initial state, disturbance and control period, and the effort table is computed from
+the MCAP logs, exactly as the workflow does.
+
+The paper claims (i) the proposed tube needs |u| <= u_max = 1 on both axes, (ii) the
+Das et al. tube needs more, and (iii) about 50 % less effort overall. (i) and (ii)
+hold here. (iii) does not: with our environment, the replay-fitted disturbance and the
+tube Z3 returns at the default settings the reduction is about 30 % in total and about
+11 % on u2 (see paper_figures/reproduction.md and the claim-robustness study). That
+test is a strict xfail: it records the honest finding and fails if the figure ever
+reaches the thresholds, so the note can be revisited.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from stt.config import load_config
+from stt.pipeline import effort, simulate_to_log, synthesize
+from stt.reproduction import REDUCTION_EACH_MIN, REDUCTION_TOTAL_MIN
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def table(tmp_path_factory):
+    cfg = load_config(REPO / "config" / "config.yaml")
+    out = tmp_path_factory.mktemp("headline")
+    logs = {}
+    for method in ("proposed", "das"):
+        synthesize(cfg, method, out / f"{method}.json")
+        simulate_to_log(cfg, out / f"{method}.json", out / f"{method}.mcap", method=method)
+        logs[method] = out / f"{method}.mcap"
+    frame = effort(logs, out / "effort.csv").set_index(["method", "input"])
+    print("\n" + frame.to_string())
+    return frame, cfg["controller"]["u_max"]
+
+
+def _peak(frame, method, inp):
+    row = frame.loc[(method, inp)]
+    return max(abs(row["u_min"]), abs(row["u_max"]))
+
+
+def test_both_runs_complete_inside_their_tubes(table):
+    frame, _ = table
+    assert set(frame["status"]) == {"completed"}
+
+
+def test_proposed_required_effort_stays_within_u_max_on_both_axes(table):
+    frame, u_max = table
+    peaks = [_peak(frame, "proposed", f"u{i + 1}") for i in range(2)]
+    print(f"proposed peak |u| = {peaks}, u_max = {u_max}")
+    assert all(p <= u for p, u in zip(peaks, u_max))
+
+
+def test_das_required_effort_exceeds_u_max_on_some_axis(table):
+    frame, u_max = table
+    peaks = [_peak(frame, "das", f"u{i + 1}") for i in range(2)]
+    print(f"Das et al. peak |u| = {peaks}, u_max = {u_max}")
+    assert any(p > u for p, u in zip(peaks, u_max))
+
+
+@pytest.mark.xfail(strict=True, reason="the paper's ~50 % effort reduction does not reproduce at the default settings")
+def test_effort_reduction_is_about_half(table):
+    frame, _ = table
+    ours = {i: frame.loc[("proposed", i), "sum_sq"] for i in ("u1", "u2")}
+    base = {i: frame.loc[("das", i), "sum_sq"] for i in ("u1", "u2")}
+    total = 1 - sum(ours.values()) / sum(base.values())
+    each = {i: 1 - ours[i] / base[i] for i in ours}
+    print(f"reduction of sum u^2: total {total:.1%}, " + ", ".join(f"{i} {v:.1%}" for i, v in each.items()))
+    assert total >= REDUCTION_TOTAL_MIN
+    assert all(v >= REDUCTION_EACH_MIN for v in each.values())
