@@ -40,7 +40,6 @@ import platform
 import struct
 import zlib
 from dataclasses import dataclass, field
-from itertools import combinations
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -65,7 +64,6 @@ __all__ = [
     "read_metadata",
     "read_log",
     "validate_log",
-    "polygon_vertices",
     "SERIES_TOPICS",
     "EVENTS_TOPIC",
     "POSE_TOPIC",
@@ -464,30 +462,6 @@ def _entity(ns: int, entity_id: str, *, cubes=(), lines=(), metadata: Mapping[st
     }
 
 
-def polygon_vertices(A, b, *, tol: float = 1e-9) -> np.ndarray:
-    """Vertices of the 2-D polytope ``{x : A x <= b}``, counter-clockwise, shape ``(k, 2)``.
-
-    Every pair of faces is intersected and the feasible points are kept; an empty or
-    unbounded polytope gives fewer than three (possibly no) vertices.
-    """
-    a = np.asarray(A, dtype=float)
-    rhs = np.asarray(b, dtype=float)
-    scale = max(1.0, float(np.max(np.abs(rhs), initial=0.0)))
-    points: list[np.ndarray] = []
-    for i, j in combinations(range(len(rhs)), 2):
-        pair = a[[i, j]]
-        if abs(np.linalg.det(pair)) <= 1e-12 * np.linalg.norm(pair[0]) * np.linalg.norm(pair[1]):
-            continue
-        v = np.linalg.solve(pair, rhs[[i, j]])
-        if np.all(a @ v <= rhs + tol * scale) and all(np.linalg.norm(v - p) > tol * scale for p in points):
-            points.append(v)
-    if not points:
-        return np.zeros((0, 2))
-    pts = np.array(points)
-    centre = pts.mean(axis=0)
-    return pts[np.argsort(np.arctan2(pts[:, 1] - centre[1], pts[:, 0] - centre[0]), kind="stable")]
-
-
 def _as_box(poly: Polytope) -> tuple[np.ndarray, np.ndarray] | None:
     """``(lower, upper)`` when ``poly`` is an axis-aligned box given by one face per side."""
     a, b = poly.A_array, poly.b_array
@@ -519,11 +493,7 @@ def _obstacle_entity(k: int, poly: Polytope, workspace) -> dict:
             cubes=[_cube((lower + upper) / 2, upper - lower, _OBSTACLE_HEIGHT, "obstacle")],
             metadata=meta,
         )
-    a, b = poly.A_array, poly.b_array
-    if workspace is not None:
-        clip = workspace.as_polytope()
-        a, b = np.vstack([a, clip.A_array]), np.concatenate([b, clip.b_array])
-    vertices = polygon_vertices(a, b)
+    vertices = poly.vertices_2d(clip=workspace)
     lines = [_line_loop(vertices, "obstacle")] if len(vertices) >= 3 else []
     return _entity(0, f"obstacle/{k}", lines=lines, metadata=meta)
 

@@ -41,13 +41,12 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch, Polygon, Rectangle  # noqa: E402
 
 from .atomic import atomic_path  # noqa: E402
-from .task import Box, Polytope, as_axis_vector  # noqa: E402
+from .task import Box, as_axis_vector  # noqa: E402
 
 __all__ = [
     "fig1",
     "fig2",
     "sweep_plot",
-    "polytope_vertices",
     "METHOD_COLORS",
     "DEFAULT_LABELS",
     "STYLE",
@@ -136,34 +135,6 @@ def _exit_rows(log) -> list[tuple[float, int]]:
     return out
 
 
-def polytope_vertices(poly: Polytope, *, clip: Box | None = None, tol: float = 1e-9) -> np.ndarray:
-    """Vertices of a 2-D H-polytope ``{x : A x <= b}``, counter-clockwise, shape ``(k, 2)``.
-
-    Every pair of faces is intersected and the feasible points are kept. ``clip`` adds the
-    faces of a box, so that unbounded polytopes can be drawn inside the plot limits. An
-    empty intersection gives an array of shape ``(0, 2)``.
-    """
-    if poly.dim != 2:
-        raise ValueError(f"{poly.name}: can only draw 2-D polytopes, this one has {poly.dim} axes")
-    a, b = poly.A_array, poly.b_array
-    if clip is not None:
-        box = clip.as_polytope()
-        a, b = np.vstack([a, box.A_array]), np.concatenate([b, box.b_array])
-    points = []
-    for i, j in itertools.combinations(range(len(b)), 2):
-        pair = a[[i, j]]
-        if abs(np.linalg.det(pair)) < 1e-12:
-            continue
-        v = np.linalg.solve(pair, b[[i, j]])
-        if np.all(a @ v <= b + tol * (1.0 + np.abs(b))):
-            points.append(v)
-    if len(points) < 3:
-        return np.zeros((0, 2))
-    pts = np.unique(np.round(np.array(points), 12), axis=0)
-    mid = pts.mean(axis=0)
-    return pts[np.argsort(np.arctan2(pts[:, 1] - mid[1], pts[:, 0] - mid[0]))]
-
-
 # ----------------------------------------------------------------------------- Fig. 1 (a)
 
 
@@ -204,7 +175,7 @@ def _plane(ax, task, tubes, logs, colors, labels) -> None:
     """Fig. 1(a): sets, obstacles, tube footprints, trajectories and tube exits."""
     limits = _plane_limits(task, tubes)
     for obs in task.obstacles:
-        verts = polytope_vertices(obs, clip=limits)
+        verts = obs.vertices_2d(clip=limits)
         if len(verts):
             ax.add_patch(Polygon(verts, closed=True, facecolor="0.72", edgecolor="0.3", linewidth=0.7, zorder=2))
     _draw_set(ax, task.start, r"$\mathbf{S}$", color="#B8E186", limits=limits)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from itertools import combinations
 from typing import Any, Mapping
 
 import numpy as np
@@ -152,6 +153,36 @@ class Polytope:
 
     def contains_point(self, point, *, tol: float = 0.0) -> bool:
         return bool(np.all(self.A_array @ np.asarray(point, dtype=float) <= self.b_array + tol))
+
+    def vertices_2d(self, *, clip: "Box | None" = None, tol: float = 1e-9) -> np.ndarray:
+        """Vertices of a 2-D polytope, counter-clockwise, shape ``(k, 2)``.
+
+        Every pair of faces is intersected and the feasible points are kept. ``clip`` adds
+        the faces of a box, so an unbounded polytope can be drawn or logged inside it. An
+        empty (or unbounded, unclipped) polytope gives fewer than three vertices, returned
+        as shape ``(0, 2)``.
+        """
+        if self.dim != 2:
+            raise ValueError(f"{self.name}: vertices_2d needs a 2-D polytope, this one has {self.dim} axes")
+        a, b = self.A_array, self.b_array
+        if clip is not None:
+            box = clip.as_polytope()
+            a, b = np.vstack([a, box.A_array]), np.concatenate([b, box.b_array])
+        points = []
+        for i, j in combinations(range(len(b)), 2):
+            pair = a[[i, j]]
+            if abs(np.linalg.det(pair)) <= 1e-12 * np.linalg.norm(pair[0]) * np.linalg.norm(pair[1]):
+                continue
+            v = np.linalg.solve(pair, b[[i, j]])
+            if np.all(a @ v <= b + tol * (1.0 + np.abs(b))):
+                points.append(v)
+        if len(points) < 3:
+            return np.zeros((0, 2))
+        pts = np.unique(np.round(np.array(points), 12), axis=0)
+        if len(pts) < 3:
+            return np.zeros((0, 2))
+        mid = pts.mean(axis=0)
+        return pts[np.argsort(np.arctan2(pts[:, 1] - mid[1], pts[:, 0] - mid[0]), kind="stable")]
 
     def to_dict(self) -> dict:
         return {"name": self.name, "A": [list(r) for r in self.A], "b": list(self.b)}

@@ -174,9 +174,9 @@ def test_general_polytope_obstacle_is_a_line_loop(tmp_path, task, tube, config, 
 
 
 def test_polygon_vertices_counter_clockwise():
-    square = mcaplog.polygon_vertices([[1, 0], [0, 1], [-1, 0], [0, -1], [1, 1]], [1, 1, 1, 1, 5])
+    square = Polytope(((1, 0), (0, 1), (-1, 0), (0, -1), (1, 1)), (1, 1, 1, 1, 5)).vertices_2d()
     np.testing.assert_allclose(square, [[-1, -1], [1, -1], [1, 1], [-1, 1]])
-    assert mcaplog.polygon_vertices([[1, 0]], [1]).shape == (0, 2)
+    assert Polytope(((1, 0), (0, 1)), (1, 1)).vertices_2d().shape == (0, 2)
 
 
 def test_same_inputs_give_byte_identical_files(tmp_path, log, task, tube, config, log_file):

@@ -17,7 +17,7 @@ import pytest
 import yaml
 
 from stt.control import PPController
-from stt.plotting import fig1, fig2, polytope_vertices, sweep_plot
+from stt.plotting import fig1, fig2, sweep_plot
 from stt.report import TABLE_ROWS, parse_table_tex, table_tex
 from stt.simulate import SimulationOptions, simulate
 from stt.task import Box, Polytope, task_from_config
@@ -152,16 +152,16 @@ def test_sweep_plot_writes_png_and_pdf(tmp_path):
 
 
 def test_polytope_vertices_box_triangle_and_clip():
-    box = polytope_vertices(Polytope.from_box((3.5, 1.7), (4.3, 2.7)))
+    box = Polytope.from_box((3.5, 1.7), (4.3, 2.7)).vertices_2d()
     assert sorted(map(tuple, np.round(box, 9))) == [(3.5, 1.7), (3.5, 2.7), (4.3, 1.7), (4.3, 2.7)]
-    tri = polytope_vertices(Polytope(((-1.0, 0.0), (0.0, -1.0), (1.0, 1.0)), (0.0, 0.0, 1.0)))
+    tri = Polytope(((-1.0, 0.0), (0.0, -1.0), (1.0, 1.0)), (0.0, 0.0, 1.0)).vertices_2d()
     assert sorted(map(tuple, np.round(tri, 9))) == [(0.0, 0.0), (0.0, 1.0), (1.0, 0.0)]
     (ax, ay), (bx, by) = tri[1] - tri[0], tri[2] - tri[1]
     assert ax * by - ay * bx > 0  # counter-clockwise
     half_plane = Polytope(((1.0, 0.0),), (1.0,))
-    clipped = polytope_vertices(half_plane, clip=Box((0.0, 0.0), (6.0, 6.0)))
+    clipped = half_plane.vertices_2d(clip=Box((0.0, 0.0), (6.0, 6.0)))
     assert sorted(map(tuple, np.round(clipped, 9))) == [(0.0, 0.0), (0.0, 6.0), (1.0, 0.0), (1.0, 6.0)]
-    assert polytope_vertices(Polytope(((1.0, 0.0),), (-1.0,)), clip=Box((0.0, 0.0), (6.0, 6.0))).shape == (0, 2)
+    assert Polytope(((1.0, 0.0),), (-1.0,)).vertices_2d(clip=Box((0.0, 0.0), (6.0, 6.0))).shape == (0, 2)
 
 
 # ----------------------------------------------------------------------------- table
