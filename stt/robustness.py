@@ -20,12 +20,13 @@ controller under
   every instant (every RK4 stage), with ``|d_i| = d_up,i``;
 * ``constant``: the four constant corners ``(+-d_up,1, +-d_up,2)``.
 
-Hold times (:data:`HOLD_TIMES_S` = 0.025, 0.1, 1.0 s): the controller's ZOH period
-in the paper config (a new value every control sample: the fastest change the
-digital loop can see), the model's default 0.1 s, and 1 s, slower than the closed
-loop (near ``e = 0`` the saturated PPC acts like a gain of ``(4/pi) K u_max / w``,
-about 4.8 1/s for K = 1.5, u_max = 1, w = 0.4, i.e. ~0.2 s), so the disturbance acts
-as a slowly switching bias, the harder case for a PPC; fast disturbances average out.
+Hold times (:func:`hold_times`: the config's ``control_period``, then
+:data:`HOLD_TIMES_S` = 0.1 and 1.0 s): the controller's ZOH period (a new value at
+every control sample, the fastest change the digital loop can see), the model's
+default 0.1 s, and 1 s, slower than the closed loop (near ``e = 0`` the saturated PPC
+acts like a gain of ``(4/pi) K u_max / w``, about 4.8 1/s for K = 1.5, u_max = 1,
+w = 0.4, i.e. ~0.2 s), so the disturbance acts as a slowly switching bias, the harder
+case for a PPC; fast disturbances average out.
 
 Per run (``monte_carlo``): status, the exit time, output and ``e`` if the output left
 the tube (an event, never a NaN), ``max |e_i|`` at the controller samples (what the
@@ -42,17 +43,27 @@ Batched simulator: :func:`simulate_batch` runs many disturbances on one tube at 
 vectorized over runs with NumPy, with the scheme of :func:`stt.simulate.simulate`
 (RK4 at ``dt``, zero-order hold at ``control_period``, exit check after every RK4
 step, outward disturbance evaluated at each stage). One ``simulate`` call of the paper
-scenario takes ~0.05 s, and the study runs ~600 disturbances per tube and ~6 tubes,
-so the loop of ``simulate`` calls would take minutes; the batch takes ~1 s per tube.
-It agrees with ``simulate`` to ~1e-15 (tested to 1e-9).
+scenario takes ~0.05 s, and the study runs ~600 disturbances per tube and up to 8 tubes,
+so the loop of ``simulate`` calls would take minutes; the batch takes ~1.5 s per tube.
+It reproduces ``simulate`` bit for bit in our measurements (tested to 1e-9).
 
 Variants (:data:`VARIANTS`): besides the config's task, the same study on a *fast*
 task (``t_c = 4 s``) and on a *weak actuator* (``u_max = 0.6``), chosen before any
-result was seen: there the paper's ``alpha = 2`` admits centre speeds near
-``2 u_max - d_up`` that a controller saturated at ``u_max`` cannot follow, so the
-condition is active or near active and the difference between the two alpha modes
-shows. A synthesis the mode declares infeasible is a result (``synthesis`` column),
-not an error.
+result was seen: there the paper's ``alpha = 2`` admits centre speeds up to
+``2 u_max - d_up`` that a controller saturated at ``u_max`` cannot follow. In both the
+conservative mode declares the task infeasible, so neither tests that mode; a sweep of
+``t_c`` (7.5 down to 4 s in 0.5 s steps) showed 5.5 s to be the shortest ``t_c`` at which
+the conservative synthesis is feasible, and ``tight t_c=5.5`` was added (after the
+sweep, by that rule) so that the conservative condition is tested where it is active.
+A synthesis the mode declares infeasible is a result (``synthesis`` column), not an
+error.
+
+Why an active condition (margin 0) is not enough for the saturated law, even with
+``alpha = g_low``: ``u = -u_max (2/pi) arctan(K eps)`` reaches ``u_max`` only as
+``|e| -> 1``, and its deficit ``u_max - |u| ~ (2 u_max / pi) / (K ln(2 / (1 - |e|)))``
+shrinks only logarithmically, so where the demand ``|cdot| - wdot + d_up`` equals
+``u_max`` the error reaches the boundary in finite time. The minimum-effort objective
+drives the synthesized tube onto the constraint, i.e. to margin 0.
 """
 
 from __future__ import annotations
@@ -72,6 +83,7 @@ from .simulate import SimulationOptions
 
 __all__ = [
     "HOLD_TIMES_S",
+    "hold_times",
     "VARIANTS",
     "BatchResult",
     "simulate_batch",
@@ -82,15 +94,17 @@ __all__ = [
     "study",
     "write_table",
     "robustness_section",
+    "robustness_claims",
 ]
 
-HOLD_TIMES_S: tuple[float, ...] = (0.025, 0.1, 1.0)
+HOLD_TIMES_S: tuple[float, ...] = (0.1, 1.0)
 
 # name -> {dotted config key: value}; "default" is the config as given.
 VARIANTS: dict[str, dict[str, Any]] = {
     "default": {},
     "fast t_c=4": {"task.t_c": 4.0},
     "weak u_max=0.6": {"controller.u_max": [0.6, 0.6]},
+    "tight t_c=5.5": {"task.t_c": 5.5},
 }
 
 _E_CLIP = 1e6  # |e| reported for a non-finite error (as stt.simulate does)
@@ -154,6 +168,15 @@ def _disturbance_tables(disturbances: Sequence[Disturbance], grid: np.ndarray, m
     return T, idx, run_pattern
 
 
+def _stage_disturbance(d, xs, center, out_rows, b_out, m):
+    """``d`` at one RK4 stage; the ``outward`` rows push +-d_up away from the centre at the
+    stage's own state (``stt.simulate``: ``b if x_j >= c_j else -b``)."""
+    if out_rows.size:
+        d = d.copy()
+        d[out_rows] = np.where(xs[out_rows, :m] >= center, b_out, -b_out)
+    return d
+
+
 def simulate_batch(tube, controller: PPController, options: SimulationOptions, disturbances: Sequence[Disturbance], *,
                    system=None) -> BatchResult:
     """Run :func:`stt.simulate.simulate` for every disturbance at once (``options.disturbance``
@@ -207,16 +230,16 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
         e = np.where(np.isnan(e), _E_CLIP, e)
         return np.clip(e, -_E_CLIP, _E_CLIP)
 
-    def retire(mask, t, e_rows):
-        """Record exits of the working-set rows in ``mask`` and drop them."""
-        nonlocal ids, x, T_a, pat_a, out_a, b_a, rows
+    def retire(mask, t, e_rows, x_rows):
+        """Record exits of the working-set rows in ``mask`` and drop them; returns the rows kept."""
+        nonlocal ids, T_a, pat_a, out_a, b_a, rows
         bad_axis = ~(np.abs(e_rows[mask]) < 1.0)
         axis = np.argmax(bad_axis, axis=1)  # first axis that left, as simulate reports
         gone = ids[mask]
         exit_t[gone] = t
         exit_axis[gone] = axis
         exit_e[gone] = clip_e(e_rows[mask][np.arange(axis.size), axis])
-        final_x[gone] = x_keep_for_exit[mask]
+        final_x[gone] = x_rows[mask]
         keep = ~mask
         ids, T_a, pat_a, out_a, b_a = ids[keep], T_a[keep], pat_a[keep], out_a[keep], b_a[keep]
         rows = np.arange(ids.size)
@@ -238,8 +261,7 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
         e = (x[:, :m] - centers[i0]) / widths[i0]
         bad = ~np.all(np.abs(e) < 1.0, axis=1)
         if bad.any():
-            x_keep_for_exit = x
-            keep = retire(bad, t_k, e)
+            keep = retire(bad, t_k, e, x)
             x, e = x[keep], e[keep]
             if ids.size == 0:
                 break
@@ -254,35 +276,30 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
             break
         u0, u1 = u[:, 0].copy(), u[:, 1].copy()
         # The disturbance over this control period for the working set: (A, 2 sub + 1, m).
-        D = T_a[rows[:, None], idx[pat_a][:, i0: i0 + 2 * sub + 1]]
-        any_out = bool(out_a.any())
-
-        def d_at(j, xs):
-            d = D[:, j]
-            if any_out:
-                push = np.where(xs[:, :m] >= centers[i0 + j], b_a, -b_a)
-                d = np.where(out_a[:, None], push, d)
-            return d
+        D = T_a[rows[:, None], idx[:, i0: i0 + 2 * sub + 1][pat_a]]
+        out_rows = np.flatnonzero(out_a)
+        b_out = b_a[out_rows]
 
         for s in range(sub):
             j = 2 * s
-            k1 = derivative(x, u0, u1, d_at(j, x))
+            k1 = derivative(x, u0, u1, _stage_disturbance(D[:, j], x, centers[i0 + j], out_rows, b_out, m))
             x2 = x + half * k1
-            k2 = derivative(x2, u0, u1, d_at(j + 1, x2))
+            k2 = derivative(x2, u0, u1, _stage_disturbance(D[:, j + 1], x2, centers[i0 + j + 1], out_rows, b_out, m))
             x3 = x + half * k2
-            k3 = derivative(x3, u0, u1, d_at(j + 1, x3))
+            k3 = derivative(x3, u0, u1, _stage_disturbance(D[:, j + 1], x3, centers[i0 + j + 1], out_rows, b_out, m))
             x4 = x + h * k3
-            k4 = derivative(x4, u0, u1, d_at(j + 2, x4))
+            k4 = derivative(x4, u0, u1, _stage_disturbance(D[:, j + 2], x4, centers[i0 + j + 2], out_rows, b_out, m))
             x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
             gi = i0 + j + 2
             e_s = (x[:, :m] - centers[gi]) / widths[gi]
             abs_e = np.abs(e_s)
-            max_e_step[ids] = np.maximum(max_e_step[ids], np.nan_to_num(abs_e, nan=_E_CLIP, posinf=_E_CLIP).max(axis=1))
+            max_e_step[ids] = np.maximum(max_e_step[ids], np.where(abs_e < _E_CLIP, abs_e, _E_CLIP).max(axis=1))
             bad = ~np.all(abs_e < 1.0, axis=1)
             if bad.any():
-                x_keep_for_exit = x
-                keep = retire(bad, gi * half, e_s)
+                keep = retire(bad, gi * half, e_s, x)
                 x, u0, u1, D = x[keep], u0[keep], u1[keep], D[keep]
+                out_rows = np.flatnonzero(out_a)
+                b_out = b_a[out_rows]
                 if ids.size == 0:
                     break
         if ids.size == 0:
@@ -305,6 +322,13 @@ def _as_holds(hold_s) -> tuple[float, ...]:
     return tuple(float(v) for v in holds)
 
 
+def hold_times(options: SimulationOptions, hold_s=None) -> tuple[float, ...]:
+    """``hold_s`` if given, else the control period and :data:`HOLD_TIMES_S`, sorted, without repeats."""
+    if hold_s is not None:
+        return _as_holds(hold_s)
+    return tuple(sorted({round(options.control_period, 12), *HOLD_TIMES_S}))
+
+
 def _disturbance_set(d_up, *, n: int, seed: int, holds, m: int, outward: bool, corners: bool):
     """The runs of one Monte Carlo: ``(dist, kind, hold_s, seed, corner)`` per run."""
     bound = tuple(float(v) for v in d_up)
@@ -323,9 +347,10 @@ def _disturbance_set(d_up, *, n: int, seed: int, holds, m: int, outward: bool, c
 
 
 def monte_carlo(tube, controller: PPController, options: SimulationOptions, *, d_up, n: int, seed: int,
-                hold_s=HOLD_TIMES_S, outward: bool = True, corners: bool = True) -> pd.DataFrame:
+                hold_s=None, outward: bool = True, corners: bool = True) -> pd.DataFrame:
     """``n`` seeded random disturbances per hold time (``seed + i``, ``|d_i| <= d_up,i``),
     the ``outward`` worst case and the four constant corners, tracked by ``controller``.
+    ``hold_s``: one hold time or several (default :func:`hold_times`).
 
     Runs :func:`simulate_batch` (the same scheme as :func:`stt.simulate.simulate`).
     One row per run: ``kind``, ``hold_s``, ``seed``, ``corner``, ``status``
@@ -339,7 +364,7 @@ def monte_carlo(tube, controller: PPController, options: SimulationOptions, *, d
     d_up = np.asarray(d_up, dtype=float).reshape(-1)
     if d_up.size != m or np.any(d_up < 0) or not np.all(np.isfinite(d_up)):
         raise ValueError(f"system.d_up: need {m} finite values >= 0, got {d_up.tolist()}")
-    runs = _disturbance_set(d_up, n=n, seed=int(seed), holds=_as_holds(hold_s), m=m, outward=outward, corners=corners)
+    runs = _disturbance_set(d_up, n=n, seed=int(seed), holds=hold_times(options, hold_s), m=m, outward=outward, corners=corners)
     res = simulate_batch(tube, controller, options, [r[0] for r in runs])
     u_max = np.array(controller.u_max)
     data: dict[str, Any] = {
@@ -421,7 +446,7 @@ def _robustness_settings(cfg: Mapping[str, Any]) -> dict:
         "n": int(r.get("n_monte_carlo", 200)),
         "seed": int(r.get("seed", 0)),
         "alpha_modes": tuple(r.get("alpha_modes", ("paper", "conservative"))),
-        "hold_s": _as_holds(r.get("hold_s", HOLD_TIMES_S)),
+        "hold_s": r.get("hold_s"),
     }
 
 
@@ -466,7 +491,8 @@ def run_study(cfg: Mapping[str, Any], *, alpha_modes: Sequence[str] | None = Non
 
     Reads ``task``, ``system``, ``controller``, ``synthesis.proposed``, ``simulation``
     (step, control period, initial state; its disturbance is replaced) and
-    ``robustness`` (``n_monte_carlo``, ``seed``, ``alpha_modes``; keyword arguments win).
+    ``robustness`` (``n_monte_carlo``, ``seed``, ``alpha_modes`` and, if the schema allows
+    it, ``hold_s``; keyword arguments win). ``variants`` defaults to :data:`VARIANTS`.
     For each variant and alpha mode: synthesize the proposed tube with that mode, run
     :func:`monte_carlo` with the saturated controller and ``d_up`` of ``system``.
     """
@@ -480,7 +506,7 @@ def run_study(cfg: Mapping[str, Any], *, alpha_modes: Sequence[str] | None = Non
     variants = dict(VARIANTS if variants is None else variants)
     n = settings["n"] if n is None else n
     seed = settings["seed"] if seed is None else seed
-    holds = settings["hold_s"] if hold_s is None else _as_holds(hold_s)
+    hold_s = settings["hold_s"] if hold_s is None else hold_s
 
     summaries, all_runs = [], []
     for variant, overrides in variants.items():
@@ -503,7 +529,8 @@ def run_study(cfg: Mapping[str, Any], *, alpha_modes: Sequence[str] | None = Non
                 result = synthesize_proposed(task, bounds, options, u_max=u_max)
             except SynthesisError as exc:
                 synthesis = f"infeasible ({exc.status})"
-                rows = _disturbance_set(bounds.d_up, n=n, seed=seed, holds=holds, m=task.m, outward=True, corners=True)
+                rows = _disturbance_set(bounds.d_up, n=n, seed=seed, holds=hold_times(sim, hold_s), m=task.m,
+                                        outward=True, corners=True)
                 empty = pd.DataFrame({"kind": [r[1] for r in rows], "hold_s": pd.array([r[2] for r in rows], dtype="Float64")})
                 s = empty.drop_duplicates().reset_index(drop=True)
                 s = s.assign(variant=variant, alpha_mode=mode, runs=0, exits=0, first_exit_t=None,
@@ -521,7 +548,7 @@ def run_study(cfg: Mapping[str, Any], *, alpha_modes: Sequence[str] | None = Non
                     tube_cols[f"{col}_y{i + 1}"] = margins[col][i]
             tube_cols["margin_lower_bound"] = float(margins["margin_lower_bound"].min())
             tube_cols["margin_conservative"] = float(margins["margin_conservative"].min())
-            runs = monte_carlo(result.tube, controller, sim, d_up=bounds.d_up, n=n, seed=seed, hold_s=holds)
+            runs = monte_carlo(result.tube, controller, sim, d_up=bounds.d_up, n=n, seed=seed, hold_s=hold_s)
             runs.insert(0, "alpha_mode", mode)
             runs.insert(0, "variant", variant)
             all_runs.append(runs)
@@ -547,7 +574,11 @@ def write_table(df: pd.DataFrame, path) -> None:
     """Deterministic CSV (fixed ``%.6f``, sorted rows, missing values as empty cells), written atomically."""
     from .atomic import atomic_write_text
 
-    atomic_write_text(path, df.to_csv(index=False, float_format="%.6f", na_rep="", lineterminator="\n"))
+    out = df.copy()
+    for col in out.columns:
+        if pd.api.types.is_float_dtype(out[col]):
+            out[col] = out[col].round(6) + 0.0  # no "-0.000000"
+    atomic_write_text(path, out.to_csv(index=False, float_format="%.6f", na_rep="", lineterminator="\n"))
 
 
 # --------------------------------------------------------------------------- report section
@@ -569,13 +600,16 @@ def robustness_section(summary: pd.DataFrame) -> list[str]:
              "| variant | alpha mode | disturbance | runs | tube exits | worst max\\|e\\| | worst max\\|u\\|/u_max "
              "| margin (mode's alpha) | margin (alpha = g_low) |",
              "|---|---|---|---:|---:|---:|---:|---:|---:|"]
+    seen = set()
     for r in summary.itertuples(index=False):
         dist = f"random, hold {r.hold_s:g} s" if r.kind == "random" else (
             "outward worst case" if r.kind == "outward" else "constant corners")
-        margin = min(getattr(r, c) for c in summary.columns if c.startswith("margin_y")) if r.synthesis == "ok" else None
         if r.synthesis != "ok":
-            lines.append(f"| {r.variant} | {r.alpha_mode} | {dist} | 0 | no tube: {r.synthesis} | | | | |")
+            if (r.variant, r.alpha_mode) not in seen:
+                seen.add((r.variant, r.alpha_mode))
+                lines.append(f"| {r.variant} | {r.alpha_mode} | all | 0 | no tube: synthesis {r.synthesis} | | | | |")
             continue
+        margin = min(getattr(r, c) for c in summary.columns if c.startswith("margin_y"))
         exits = f"**{r.exits}**" if r.exits else "0"
         lines.append(f"| {r.variant} | {r.alpha_mode} | {dist} | {r.runs} | {exits} | {_f(r.worst_max_abs_e)} | "
                      f"{_f(r.worst_u_ratio)} | {_f(margin)} | {_f(r.margin_conservative)} |")
@@ -583,10 +617,43 @@ def robustness_section(summary: pd.DataFrame) -> list[str]:
     lines.append("")
     for (variant, mode), g in ok.groupby(["variant", "alpha_mode"], sort=False):
         total, exits = int(g["runs"].sum()), int(g["exits"].sum())
-        verdict = "holds" if exits == 0 else "**does not hold**"
-        lines.append(f"- {variant}, alpha mode `{mode}`: {exits} tube exits in {total} runs; "
-                     f"the paper's claim (condition met => no exit, |u| <= u_max) {verdict} here.")
+        margin = float(g[[c for c in g.columns if c.startswith("margin_y")]].astype(float).min().min())
+        verdict = "no tube exit" if exits == 0 else f"**{exits} tube exits**"
+        note = "; the condition holds and the output still leaves the tube" if exits and margin >= -1e-6 else ""
+        lines.append(f"- {variant}, alpha mode `{mode}` (condition met with margin {margin:.3f}; "
+                     f"with alpha = g_low: {float(g['margin_conservative'].iloc[0]):.3f}): "
+                     f"{verdict} in {total} runs, max|u|/u_max = {float(g['worst_u_ratio'].max()):.3f}{note}.")
     infeasible = summary[summary["synthesis"] != "ok"][["variant", "alpha_mode", "synthesis"]].drop_duplicates()
     for r in infeasible.itertuples(index=False):
         lines.append(f"- {r.variant}, alpha mode `{r.alpha_mode}`: the synthesis declares the task {r.synthesis}.")
     return lines + [""]
+
+
+def robustness_claims(summary: pd.DataFrame, *, variant: str = "default") -> list[dict]:
+    """Rows for the claims table of ``reproduction.md`` (``{"claim", "measured", "holds"}``, as
+    :func:`stt.reproduction.claims`): per alpha mode, the saturated PPC keeps the output in the
+    proposed tube with ``|u| <= u_max`` under every disturbance ``|d| <= d_up`` tried."""
+    out = []
+    rows = summary[summary["variant"] == variant]
+    for mode, g in rows.groupby("alpha_mode", sort=True):
+        claim = f"saturated PPC, proposed tube (alpha mode {mode}): stays in the tube, |u| <= u_max, for |d| <= d_up"
+        if (g["synthesis"] != "ok").any():
+            out.append({"claim": claim, "measured": f"no tube: synthesis {g['synthesis'].iloc[0]}", "holds": False})
+            continue
+        runs, exits = int(g["runs"].sum()), int(g["exits"].sum())
+        ratio = float(g["worst_u_ratio"].max())
+        measured = (f"{exits} exits in {runs} runs (random, outward, constant); worst max|e| = "
+                    f"{float(g['worst_max_abs_e'].max()):.3f}, max|u|/u_max = {ratio:.3f}")
+        out.append({"claim": claim, "measured": measured, "holds": exits == 0 and ratio <= 1.0})
+    ok = summary[summary["synthesis"] == "ok"]
+    for mode, g in ok.groupby("alpha_mode", sort=True):
+        per_tube = g.groupby("variant", sort=False).agg(exits=("exits", "sum"), runs=("runs", "sum"))
+        if per_tube.empty:
+            continue
+        failing = per_tube[per_tube["exits"] > 0]
+        measured = f"{len(per_tube)} tubes meet it ({', '.join(per_tube.index)}); " + (
+            "none has an exit" if failing.empty else
+            "exits in " + ", ".join(f"{v} ({r.exits}/{r.runs})" for v, r in failing.iterrows()))
+        out.append({"claim": f"feasibility condition (alpha mode {mode}) => saturated PPC stays in the tube for |d| <= d_up",
+                    "measured": measured, "holds": failing.empty})
+    return out

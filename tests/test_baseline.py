@@ -4,11 +4,9 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from stt.baseline import (
     DasOptions,
@@ -20,18 +18,6 @@ from stt.baseline import (
 from stt.errors import SynthesisError, SynthesisTimeout
 from stt.task import task_from_config
 from stt.tube import load_tube, save_tube
-
-CONFIG_PATH = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
-
-
-@pytest.fixture(scope="module")
-def config() -> dict:
-    return yaml.safe_load(CONFIG_PATH.read_text())
-
-
-@pytest.fixture(scope="module")
-def task(config):
-    return task_from_config(config)
 
 
 @pytest.fixture(scope="module")

@@ -8,42 +8,20 @@ from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from paper_data import PUBLISHED_C, PUBLISHED_W
 from scipy.optimize import linprog
 
 from stt.bernstein import bernstein_to_monomial, monomial_to_bernstein
 from stt.certificate import CERTIFICATE_FORMAT, certificate_to_json, certify, save_certificate
-from stt.task import Box, Polytope, Task, system_bounds_from_config, task_from_config
+from stt.task import Box, Polytope, Task
 from stt.tube import BernsteinTube, MonomialBoundsTube
 
-CONFIG_PATH = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
-PUBLISHED_C = [
-    [1.500, 1.554, 1.928, 2.581, 3.219, 3.694, 4.196, 5.000],
-    [0.500, 1.315, 1.956, 2.528, 3.288, 4.251, 4.988, 5.000],
-]
-PUBLISHED_W = [[0.400, 0.400, 0.399, 0.400, 0.400, 0.399, 0.401, 0.400]] * 2
 T_C = 7.5
-
-
-@pytest.fixture(scope="module")
-def config() -> dict:
-    return yaml.safe_load(CONFIG_PATH.read_text())
-
-
-@pytest.fixture(scope="module")
-def task(config) -> Task:
-    return task_from_config(config)
-
-
-@pytest.fixture(scope="module")
-def bounds(config):
-    return system_bounds_from_config(config, 2)
 
 
 @pytest.fixture(scope="module")

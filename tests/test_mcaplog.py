@@ -11,30 +11,16 @@ import numpy as np
 import pytest
 import yaml
 from mcap.reader import make_reader
+from paper_data import PUBLISHED_C
 
 from stt import mcaplog
 from stt.control import PPController
 from stt.errors import LogError
 from stt.simulate import SimulationLog, SimulationOptions, simulate
-from stt.task import Polytope, Task, task_from_config
+from stt.task import Polytope, Task
 from stt.tube import BernsteinTube
 
-CONFIG_PATH = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
-PUBLISHED_C = [
-    [1.500, 1.554, 1.928, 2.581, 3.219, 3.694, 4.196, 5.000],
-    [0.500, 1.315, 1.956, 2.528, 3.288, 4.251, 4.988, 5.000],
-]
 SOLVER_STATS = {"solver": "ipopt", "iterations": 42, "success": True}
-
-
-@pytest.fixture(scope="module")
-def config() -> dict:
-    return yaml.safe_load(CONFIG_PATH.read_text())
-
-
-@pytest.fixture(scope="module")
-def task(config) -> Task:
-    return task_from_config(config)
 
 
 @pytest.fixture(scope="module")

@@ -14,20 +14,16 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-import yaml
+from paper_data import PUBLISHED_C
 
 from stt.control import PPController
 from stt.plotting import fig1, fig2, sweep_plot
 from stt.report import TABLE_ROWS, parse_table_tex, table_tex
 from stt.simulate import SimulationOptions, simulate
-from stt.task import Box, Polytope, task_from_config
+from stt.task import Box, Polytope
 from stt.tube import BernsteinTube, MonomialBoundsTube
 
 CONFIG = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
-PUBLISHED_C = [
-    [1.500, 1.554, 1.928, 2.581, 3.219, 3.694, 4.196, 5.000],
-    [0.500, 1.315, 1.956, 2.528, 3.288, 4.251, 4.988, 5.000],
-]
 OPTIONS = SimulationOptions(dt=0.001, control_period=0.025, initial_state=(1.5, 0.5, 0.0))
 U_MAX = 1.0
 
@@ -40,11 +36,6 @@ def _wiggly_tube() -> MonomialBoundsTube:
     centre = np.array([[1.5, 2.5, -3.0, 4.0], [0.5, 6.5, -8.0, 6.0]])
     half = np.array([[0.3, 0.0, 0.0, 0.0]] * 2)
     return MonomialBoundsTube(centre - half, centre + half, 7.5)
-
-
-@pytest.fixture(scope="module")
-def task():
-    return task_from_config(yaml.safe_load(CONFIG.read_text()))
 
 
 @pytest.fixture(scope="module")

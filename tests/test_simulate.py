@@ -14,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from stt.control import PPController
 from stt.dynamics import Disturbance
@@ -25,27 +24,10 @@ from stt.simulate import (
     simulation_options_from_config,
 )
 from stt.synthesis import proposed_options_from_config, synthesizer_for
-from stt.task import system_bounds_from_config, task_from_config
 from stt.tube import BernsteinTube
 
-CONFIG_PATH = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
 PUBLISHED = Path(__file__).resolve().parents[1] / "reference" / "paper_published.json"
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "reference" / "paper_published.json"
-
-
-@pytest.fixture(scope="module")
-def config() -> dict:
-    return yaml.safe_load(CONFIG_PATH.read_text())
-
-
-@pytest.fixture(scope="module")
-def task(config):
-    return task_from_config(config)
-
-
-@pytest.fixture(scope="module")
-def bounds(config, task):
-    return system_bounds_from_config(config, task.m)
 
 
 @pytest.fixture(scope="module")

@@ -9,11 +9,9 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from stt.errors import SynthesisError
 from stt.synthesis import (
@@ -23,25 +21,8 @@ from stt.synthesis import (
     synthesize_proposed,
     synthesizer_for,
 )
-from stt.task import system_bounds_from_config, task_from_config
 
-CONFIG_PATH = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
 TOL = 1e-7
-
-
-@pytest.fixture(scope="module")
-def config() -> dict:
-    return yaml.safe_load(CONFIG_PATH.read_text())
-
-
-@pytest.fixture(scope="module")
-def task(config):
-    return task_from_config(config)
-
-
-@pytest.fixture(scope="module")
-def bounds(config, task):
-    return system_bounds_from_config(config, task.m)
 
 
 @pytest.fixture(scope="module")
