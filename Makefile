@@ -31,6 +31,8 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/synthesis.py
 	$(BIN)/python benchmarks/workflow.py
+	$(BIN)/python benchmarks/sweep.py
+	$(BIN)/python benchmarks/replay_search.py
 
 lock: $(STAMP)
 	$(BIN)/python -m pip freeze --exclude-editable > constraints.txt.new && mv constraints.txt.new constraints.txt

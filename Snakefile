@@ -13,9 +13,12 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/synthesis.smk"
 include: "workflow/rules/simulation.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/robustness.smk"
+include: "workflow/rules/sweep.smk"
 
 
+# A config with a `sweep` section (config/sweeps/*.yaml) builds that sweep instead.
 rule all:
     default_target: True
     input:
-        paper_artifacts(),
+        sweep_artifacts() if "sweep" in config else paper_artifacts(),

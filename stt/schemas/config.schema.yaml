@@ -147,3 +147,95 @@ properties:
         type: array
         items: {type: string, enum: [paper, conservative]}
         default: [paper, conservative]
+  sweep:
+    description: >
+      A parameter sweep (config/sweeps/*.yaml, given with --configfile). When present,
+      `rule all` builds results/sweeps/<name>/ instead of the paper artifacts. Keys are
+      dotted paths into this config (controller.u_max, task.obstacles[0].upper); the
+      grid is the product of the `parameters` lists (stt.sweep).
+    type: object
+    additionalProperties: false
+    required: [name, parameters]
+    properties:
+      name:
+        description: results/sweeps/<name>/ holds this sweep's outputs.
+        type: string
+        pattern: "^[A-Za-z0-9_.-]+$"
+      parameters:
+        description: dotted key -> list of values; a number given for a per-axis key is broadcast to every axis.
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z_][A-Za-z0-9_]*(\\[[0-9]+\\])*(\\.[A-Za-z_][A-Za-z0-9_]*(\\[[0-9]+\\])*)*$"}
+        additionalProperties: {type: array, minItems: 1}
+      set:
+        description: dotted key -> value applied to every point before the parameters.
+        type: object
+        propertyNames: {pattern: "^[A-Za-z_][A-Za-z0-9_]*(\\[[0-9]+\\])*(\\.[A-Za-z_][A-Za-z0-9_]*(\\[[0-9]+\\])*)*$"}
+        default: {}
+      follow:
+        description: dotted key -> dotted key whose absolute value (per axis) it takes, applied last (system.d_up follows a disturbance bound).
+        type: object
+        propertyNames: {pattern: "^[A-Za-z_][A-Za-z0-9_]*(\\[[0-9]+\\])*(\\.[A-Za-z_][A-Za-z0-9_]*(\\[[0-9]+\\])*)*$"}
+        additionalProperties: {type: string, pattern: "^[A-Za-z_][A-Za-z0-9_]*(\\[[0-9]+\\])*(\\.[A-Za-z_][A-Za-z0-9_]*(\\[[0-9]+\\])*)*$"}
+        default: {}
+      methods:
+        description: "Methods run at every point (default: the top-level methods)."
+        type: array
+        items: {type: string, enum: [proposed, das]}
+        minItems: 1
+        uniqueItems: true
+      batch_size:
+        description: Points per job; a job builds each solver once and reuses it for its points.
+        type: integer
+        minimum: 1
+        default: 8
+      frontier:
+        description: >
+          Feasibility frontier of the proposed synthesis along one parameter (infeasible
+          below, feasible above): the smallest feasible grid value, refined by bisection.
+        type: object
+        additionalProperties: false
+        required: [parameter]
+        properties:
+          parameter: {type: string}
+          lower:
+            description: Lower end of the bisection bracket when no grid value is infeasible.
+            type: number
+            exclusiveMinimum: 0
+            default: 0.05
+          tol: {type: number, exclusiveMinimum: 0, default: 1.0e-3}
+      plot:
+        type: object
+        additionalProperties: false
+        properties:
+          x: {type: string}
+          ys: {type: array, items: {type: string}, minItems: 1}
+          hue: {type: string}
+          title: {type: string}
+  claim_robustness:
+    description: >
+      The Das et al. baseline over degree x sample step x Z3 seed against the paper run's
+      proposed tube (results/<run>/claim_robustness.csv): does the effort claim depend on
+      which feasible tube Z3 picks?
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      degrees:
+        type: array
+        items: {type: integer, minimum: 1, maximum: 15}
+        minItems: 1
+        uniqueItems: true
+        default: [3, 4, 5]
+      sample_dts:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 1
+        uniqueItems: true
+        default: [0.25, 0.4, 0.5]
+      seeds:
+        type: array
+        items: {type: integer, minimum: 0}
+        minItems: 1
+        uniqueItems: true
+        default: [0, 1, 2, 3, 4]

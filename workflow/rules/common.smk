@@ -75,4 +75,23 @@ def paper_artifacts():
     out += list(all_logs().values())
     out += expand(f"{FIGURES}/{{name}}.{{ext}}", name=["fig1", "fig2"], ext=["pdf", "png"])
     out += [f"{FIGURES}/table.tex", f"{FIGURES}/reproduction.md"]
+    out += [f"{RESULTS}/robustness.csv", f"{RESULTS}/robustness_runs.csv"]
+    out += claim_robustness_artifacts()
+    return out
+
+
+def claim_robustness_artifacts():
+    """The claim-robustness study of the paper run (workflow/rules/sweep.smk): it needs the
+    proposed method's log, so it is empty when `methods` has no `proposed`."""
+    if "proposed" not in METHODS:
+        return []
+    return [f"{RESULTS}/claim_robustness.csv", f"{RESULTS}/claim_robustness_summary.json"]
+
+
+def sweep_artifacts():
+    """What `rule all` builds for a sweep (config section `sweep`; SWEEP and SWEEP_DIR are
+    set by workflow/rules/sweep.smk)."""
+    out = [f"{SWEEP_DIR}/{name}" for name in ("summary.csv", "timings.csv", "summary.png", "summary.pdf")]
+    if SWEEP.frontier is not None:
+        out.append(f"{SWEEP_DIR}/frontier.json")
     return out

@@ -1,3 +1,11 @@
+# Tables, figures and the report are cheap: on a cluster they run on the submit host.
+localrules:
+    effort_table,
+    figures,
+    latex_table,
+    reproduction_report,
+
+
 rule effort_table:
     """min / max / sum of squares per input, computed with pandas from the MCAP logs."""
     input:
@@ -54,6 +62,7 @@ rule reproduction_report:
     input:
         effort=f"{RESULTS}/effort.csv",
         replay=f"{RESULTS}/replay.csv",
+        robustness=f"{RESULTS}/robustness.csv",
         certificates=expand(f"{RESULTS}/certificates/{{method}}.json", method=METHODS),
         tubes=expand(f"{RESULTS}/tubes/{{method}}.json", method=METHODS),
         reference=config["reference"],

@@ -9,6 +9,7 @@ with logged(snakemake.log[0]):
     text = reproduction_markdown(
         effort=pd.read_csv(snakemake.input.effort),
         replay=pd.read_csv(snakemake.input.replay),
+        robustness=pd.read_csv(snakemake.input.robustness),
         certificates={m: load_json(p) for m, p in zip(methods, snakemake.input.certificates)},
         tubes={m: load_json(p) for m, p in zip(methods, snakemake.input.tubes)},
         published=load_json(snakemake.input.reference),

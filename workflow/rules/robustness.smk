@@ -1,0 +1,20 @@
+rule robustness:
+    """The feasibility condition tested: the proposed tube (both alpha modes, and a fast
+    and a weak-actuator variant) with the saturated PPC under seeded random and
+    worst-case disturbances bounded by d_up (stt.robustness)."""
+    output:
+        summary=f"{RESULTS}/robustness.csv",
+        runs=f"{RESULTS}/robustness_runs.csv",
+    params:
+        cfg=canonical(
+            {
+                **sections("task", "system", "controller", "simulation", "robustness"),
+                "synthesis": {"proposed": config["synthesis"]["proposed"]},
+            }
+        ),
+    conda:
+        "../envs/stt.yaml"
+    log:
+        f"{RESULTS}/jobs/robustness.log",
+    script:
+        "../scripts/robustness.py"

@@ -1,0 +1,15 @@
+# One batch of sweep points in this process (stt.sweep.run_batch); see workflow/rules/sweep.smk.
+from stt.pipeline import logged
+from stt.sweep import run_batch
+
+with logged(snakemake.log[0]):
+    rows, times = run_batch(
+        snakemake.params.points,
+        methods=snakemake.params.methods,
+        points_dir=snakemake.params.points_dir,
+        out_csv=snakemake.output.csv,
+        timings_csv=snakemake.output.timings,
+        batch=snakemake.wildcards.batch,
+    )
+    print(rows.drop(columns=["message"]).to_string(index=False))
+    print(times.to_string(index=False))
