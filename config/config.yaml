@@ -17,8 +17,9 @@ task:
   start_set: {lower: [1.1, 0.1], upper: [1.9, 0.9]}
   # Section Result: T = [4.6, 5.4] x [4.6, 5.4].
   target_set: {lower: [4.6, 4.6], upper: [5.4, 5.4]}
-  # y(0) of eq. stt_opt_ic: the published C0.
-  y0: [1.5, 0.5]
+  # y(0) of eq. stt_opt_ic: the robot's initial output, the same as the output part
+  # of simulation.initial_state (1 cm behind the published C0 = (1.5, 0.5), see there).
+  y0: [1.4993, 0.49]
   # Not published; large enough to hold every set.
   workspace: {lower: [0.0, 0.0], upper: [6.0, 6.0]}
   # Not published (only drawn in the paper's Fig. 1(a), absent from the source).
@@ -52,8 +53,10 @@ synthesis:
     # w_min of eq. stt_opt_tube_width_constr. The published W is 0.4 throughout, which
     # is what w_min = 0.4 = half the side of S and T forces; we read it so.
     w_min: 0.4
-    # delta of eq. stt_opt_ic (not published): C0 within 1 cm of y(0).
-    delta: 0.01
+    # delta of eq. stt_opt_ic (not published). The replay puts y(0) 1.0 cm from the
+    # published C0; with W0 = w_min the box T(0) fills S, so C0 must be S's centre and
+    # delta must admit that 1.0 cm: 1.1 cm.
+    delta: 0.011
     # k and d_safe of eq. stt_obs_constr (not published; the paper says k > 10).
     # The log-sum-exp over-states the max over 4 faces by ln(4)/k = 0.069 m, so
     # d_safe = 0.1 m leaves >= 0.03 m of true clearance at the samples.
@@ -90,7 +93,7 @@ simulation:
   # replay of the published tube to the paper's "Proposed" column (benchmarks/
   # replay_search.py; residuals in paper_figures/reproduction.md).
   control_period: 0.03
-  # x = (x1, x2, x3); y(0) = (x1, x2), 1 cm behind the published C0 (= delta).
+  # x = (x1, x2, x3); y(0) = (x1, x2) = task.y0, 1 cm behind the published C0.
   initial_state: [1.4993, 0.49, 0.0]
   # Model: none | constant {value} | sinusoid {amplitude, frequency_hz, phase} |
   # random {bound, seed, hold_s} (seeded, bounded, piecewise constant) | outward {bound}.

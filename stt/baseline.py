@@ -12,7 +12,10 @@ The method as its authors run it (DESIGN.md section 3), mapped to code:
   an exact rational, so every constraint is linear in the coefficients (QF_LRA with
   disjunctions):
 
-  - start: at ``t = 0`` the box ``[gamma_L, gamma_U]`` lies in ``S`` (:func:`_box_inside`);
+  - start: at ``t = 0`` the box ``[gamma_L, gamma_U]`` lies in ``S`` (:func:`_box_inside`)
+    and is centred on the initial output ``y(0)``: the authors' simulations start the
+    robot at the tube centre (``X_init = (rho_L(0) + rho_U(0)) / 2``); imposing it the
+    other way round lets both methods start from the same ``y(0)``;
   - target: at ``t = t_c`` the box lies in ``T``;
   - avoid: at every sample the box is disjoint from every obstacle
     ``O = {x : A x <= b}`` (:func:`_box_outside`);
@@ -221,6 +224,7 @@ def _constraints(task: Task, options: DasOptions, lower_vars: list, upper_vars: 
         upper = [_poly_at(c, tau) for c in upper_vars]
         if tau == 0:
             out += _box_inside(lower, upper, task.start)
+            out += [lo + hi == _q(2 * _exact(y), ctx) for lo, hi, y in zip(lower, upper, task.y0, strict=True)]
         if tau == 1:
             out += _box_inside(lower, upper, task.target)
         for lo, hi in zip(lower, upper, strict=True):
@@ -309,6 +313,8 @@ def sampled_violations(tube: MonomialBoundsTube, task: Task, options: DasOptions
     for name, k, box in (("start", 0, task.start), ("target", -1, task.target)):
         if np.any(lower[:, k] < np.array(box.lower) - tol) or np.any(upper[:, k] > np.array(box.upper) + tol):
             out.append(f"{name}: box at t = {times[k]:g} not inside {box.name}")
+    if np.any(np.abs((lower[:, 0] + upper[:, 0]) / 2 - np.array(task.y0)) > tol):
+        out.append(f"start: box at t = 0 not centred on y(0) = {list(task.y0)}")
     width = upper - lower
     for k, t in enumerate(times):
         if np.any(width[:, k] <= options.eta_min - tol) or np.any(width[:, k] >= options.eta_max + tol):

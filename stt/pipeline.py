@@ -46,7 +46,6 @@ def synthesize(cfg: Mapping[str, Any], method: str, out) -> dict:
     timings = {k: v for k, v in stats.items() if k.endswith("_time_s")}
     tube = replace(result.tube, stats={k: v for k, v in stats.items() if k not in timings})
     tube.save(out, extra={"task": task.to_dict()})
-    print("timings:", timings)
     return stats
 
 

@@ -105,7 +105,8 @@ def test_start_and_target_touch_exactly_and_feasibility_tol(published, task, bou
     for name in ("start_set", "target_set"):
         c = cert.conditions[name]
         assert c.passed and abs(c.worst) < 1e-12  # the published tube touches S and T
-    assert cert.conditions["start_point"].worst == pytest.approx(0.4)
+    margin = min(0.4 - abs(y - c) for y, c in zip(task.y0, (1.5, 0.5)))  # y(0) inside T(0) by this much
+    assert cert.conditions["start_point"].worst == pytest.approx(margin)
     with pytest.raises(ValueError, match="feasibility_tol"):
         _certify(published, task, bounds, feasibility_tol=-1.0)
 
