@@ -63,6 +63,8 @@ rule reproduction_report:
         effort=f"{RESULTS}/effort.csv",
         replay=f"{RESULTS}/replay.csv",
         robustness=f"{RESULTS}/robustness.csv",
+        claim_variants=f"{RESULTS}/claim_robustness.csv",
+        claim_summary=f"{RESULTS}/claim_robustness_summary.json",
         certificates=expand(f"{RESULTS}/certificates/{{method}}.json", method=METHODS),
         tubes=expand(f"{RESULTS}/tubes/{{method}}.json", method=METHODS),
         reference=config["reference"],

@@ -10,6 +10,8 @@ with logged(snakemake.log[0]):
         effort=pd.read_csv(snakemake.input.effort),
         replay=pd.read_csv(snakemake.input.replay),
         robustness=pd.read_csv(snakemake.input.robustness),
+        claim_variants=pd.read_csv(snakemake.input.claim_variants),
+        claim_summary=load_json(snakemake.input.claim_summary),
         certificates={m: load_json(p) for m, p in zip(methods, snakemake.input.certificates)},
         tubes={m: load_json(p) for m, p in zip(methods, snakemake.input.tubes)},
         published=load_json(snakemake.input.reference),
