@@ -7,10 +7,10 @@ the MCAP logs, exactly as the workflow does.
 The paper claims (i) the proposed tube needs |u| <= u_max = 1 on both axes, (ii) the
 Das et al. tube needs more, and (iii) about 50 % less effort overall. (i) and (ii)
 hold here. (iii) does not: with our environment, the replay-fitted disturbance and the
-tube Z3 returns at the default settings the reduction is about 30 % in total and about
-11 % on u2 (see paper_figures/reproduction.md and the claim-robustness study). That
-test is a strict xfail: it records the honest finding and fails if the figure ever
-reaches the thresholds, so the note can be revisited.
+tube Z3 returns at the default settings the reduction is 39 % in total and 6 % on u1
+(see paper_figures/reproduction.md and its claim-robustness study over 45 baseline
+variants). That test is a strict xfail: it records the honest finding and fails if the
+figure ever reaches the thresholds, so the note can be revisited.
 """
 
 from __future__ import annotations
