@@ -211,3 +211,14 @@ def test_options_from_config_validation(config):
 def test_nonpositive_u_max_is_rejected(synth, task, bounds, options):
     with pytest.raises(ValueError, match=r"controller\.u_max"):
         synth.solve(task, bounds, options, u_max=[1.0, 0.0])
+
+
+def test_a_wall_across_every_path_is_reported_as_infeasible(task, bounds, options):
+    from stt.task import Polytope
+
+    wall = Polytope.from_box((-1.0, 2.5), (7.0, 3.0), name="wall")
+    walled = type(task)(task.start, task.target, task.obstacles + (wall,), task.t_c, task.y0, task.workspace)
+    with pytest.raises(SynthesisError) as info:
+        synthesize_proposed(walled, bounds, options, u_max=[1.0, 1.0])
+    assert "obstacle:wall" in str(info.value)
+    assert "obstacle:wall" in info.value.violated

@@ -162,3 +162,40 @@ def test_invalid_config_is_refused_before_any_job(tmp_path, change, key):
 def test_snakemake_lint_is_clean(paper_run):
     proc = snakemake(paper_run, "--lint", check=False)
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_an_infeasible_task_fails_its_job_with_the_reason_and_leaves_no_tube(tmp_path):
+    work = copy_repo(tmp_path)
+    path = _override(work, "weak", lambda c: c["controller"].update(u_max=[0.1, 0.1]))
+    proc = snakemake(work, "results/paper/tubes/proposed.json", "-j2", "--configfile", str(path), check=False)
+    text = proc.stdout + proc.stderr
+    assert proc.returncode != 0
+    assert "synthesize" in text and "IPOPT status" in text and "actuator" in text
+    tubes = work / "results/paper/tubes"
+    assert not tubes.exists() or not list(tubes.iterdir()), "a tube (or a temporary file) was left behind"
+
+
+def test_a_killed_run_reruns_to_completion_with_valid_outputs(tmp_path):
+    import json
+    import os
+    import signal
+    import time
+
+    from stt.mcaplog import validate_log
+
+    work = copy_repo(tmp_path)
+    proc = subprocess.Popen([str(SNAKEMAKE), "-j2"], cwd=work, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not list((work / "results/paper/logs").glob("*.mcap")):
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)  # the worst case: no chance to clean up
+    proc.wait()
+    snakemake(work, "--unlock")
+    snakemake(work, "-j2")
+    for log in (work / "results/paper/logs").glob("*.mcap"):
+        validate_log(log)
+    for doc in list((work / "results/paper").rglob("*.json")):
+        json.loads(doc.read_text())
+    missing = [a for a in ARTIFACTS if not (work / a).is_file()]
+    assert not missing, missing
