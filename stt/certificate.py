@@ -97,6 +97,7 @@ import numpy as np
 
 from .atomic import atomic_write_text
 from .bernstein import derivative, evaluate, hull_bounds, subdivide
+from .jsonsafe import json_safe
 from .task import Box, Polytope, Task, as_axis_vector
 
 __all__ = [
@@ -138,7 +139,7 @@ class ConditionResult:
     data: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
-        return _clean({"passed": self.passed, "worst": self.worst, "when_s": self.when_s, "detail": self.detail,
+        return json_safe({"passed": self.passed, "worst": self.worst, "when_s": self.when_s, "detail": self.detail,
                        **self.data})
 
 
@@ -162,7 +163,7 @@ class Certificate:
         return tuple(name for name, c in self.conditions.items() if not c.passed)
 
     def to_dict(self) -> dict:
-        return _clean({
+        return json_safe({
             "format": CERTIFICATE_FORMAT,
             "passed": self.passed,
             "failed": list(self.failed),
@@ -175,24 +176,6 @@ class Certificate:
             "parameters": self.parameters,
             "tube": self.tube,
         })
-
-
-def _clean(obj):
-    """JSON-safe copy: NumPy to Python types; non-finite floats to None (never NaN in files)."""
-    if isinstance(obj, dict):
-        return {str(k): _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _clean(obj.tolist())
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        v = float(obj)
-        return v if math.isfinite(v) else None
-    return obj
 
 
 def certificate_to_json(cert: Certificate) -> str:
@@ -627,9 +610,9 @@ def certify(tube, task: Task, *, w_min: float, u_max, alpha, beta, tol: float = 
         passed=all(c.passed for c in cond.values()),
         conditions=cond,
         tube_kind=str(tube_doc.get("kind", type(tube).__name__)),
-        tube=_clean(tube_doc),
+        tube=json_safe(tube_doc),
         task=task,
-        parameters=_clean({"w_min": w_min, "u_max": u_max, "alpha": alpha, "beta": beta}),
+        parameters=json_safe({"w_min": w_min, "u_max": u_max, "alpha": alpha, "beta": beta}),
         tolerance=tol,
         feasibility_tol=feasibility_tol,
         max_depth=max_depth,

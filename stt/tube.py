@@ -25,6 +25,7 @@ import numpy as np
 
 from . import bernstein
 from .atomic import atomic_write_text
+from .jsonsafe import json_safe
 
 __all__ = ["BernsteinTube", "MonomialBoundsTube", "Tube", "load_tube", "save_tube", "TUBE_FORMAT"]
 
@@ -202,26 +203,11 @@ class MonomialBoundsTube(_TubeBase):
 Tube = BernsteinTube | MonomialBoundsTube
 
 
-def _clean(obj):
-    """JSON-safe copy: NumPy scalars to Python, non-finite floats to None (no NaN in files)."""
-    if isinstance(obj, dict):
-        return {str(k): _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _clean(obj.tolist())
-    if isinstance(obj, np.generic):
-        return _clean(obj.item())
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
 def tube_to_json(tube: Tube, *, extra: dict | None = None) -> str:
     doc = tube.to_dict()
-    doc["stats"] = _clean(tube.stats)
+    doc["stats"] = json_safe(tube.stats)
     if extra:
-        doc.update(_clean(extra))
+        doc.update(json_safe(extra))
     return json.dumps(doc, indent=2, sort_keys=False, allow_nan=False) + "\n"
 
 

@@ -8,14 +8,13 @@ snakemake in a temporary copy of the repository (as a user would).
 from __future__ import annotations
 
 import json
-import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pandas as pd
 import pytest
 import yaml
+from workflow_helpers import copy_repo, snakemake
 
 from stt.config import ConfigError, validate_config
 from stt.sweep import (
@@ -30,8 +29,6 @@ from stt.sweep import (
 )
 
 REPO = Path(__file__).resolve().parents[1]
-SNAKEMAKE = Path(sys.executable).with_name("snakemake")
-COPIED = ["Snakefile", "config", "workflow", "profiles", "reference"]
 BASE = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
 
 
@@ -194,23 +191,6 @@ def test_claim_robustness_defaults_and_sample_step_check():
 
 
 # ----------------------------------------------------------------------------- workflow
-
-
-def copy_repo(dest: Path) -> Path:
-    for name in COPIED:
-        src = REPO / name
-        if src.is_dir():
-            shutil.copytree(src, dest / name, symlinks=False)
-        else:
-            shutil.copy2(src, dest / name)
-    return dest
-
-
-def snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess:
-    proc = subprocess.run([str(SNAKEMAKE), *args], cwd=workdir, capture_output=True, text=True, timeout=600)
-    if check and proc.returncode != 0:
-        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{proc.stdout[-4000:]}\n{proc.stderr[-4000:]}")
-    return proc
 
 
 def job_counts(proc: subprocess.CompletedProcess) -> dict[str, int]:

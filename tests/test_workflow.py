@@ -5,40 +5,19 @@ Runs snakemake in a subprocess (as a user would), so these are the slowest tests
 
 from __future__ import annotations
 
-import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pandas as pd
 import pytest
 import yaml
+from workflow_helpers import SNAKEMAKE, copy_repo, snakemake
 
 from stt.report import parse_table_tex
 
 REPO = Path(__file__).resolve().parents[1]
-SNAKEMAKE = Path(sys.executable).with_name("snakemake")
-COPIED = ["Snakefile", "config", "workflow", "profiles", "reference"]
 
 pytestmark = pytest.mark.workflow
-
-
-def copy_repo(dest: Path) -> Path:
-    for name in COPIED:
-        src = REPO / name
-        if src.is_dir():
-            # symlinks=False: the schema link into the package becomes a plain file.
-            shutil.copytree(src, dest / name, symlinks=False)
-        else:
-            shutil.copy2(src, dest / name)
-    return dest
-
-
-def snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess:
-    proc = subprocess.run([str(SNAKEMAKE), *args], cwd=workdir, capture_output=True, text=True, timeout=600)
-    if check and proc.returncode != 0:
-        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{proc.stdout[-4000:]}\n{proc.stderr[-4000:]}")
-    return proc
 
 
 def planned_rules(proc: subprocess.CompletedProcess) -> set[str]:
