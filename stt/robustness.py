@@ -93,8 +93,6 @@ __all__ = [
     "run_study",
     "study",
     "write_table",
-    "robustness_section",
-    "robustness_claims",
 ]
 
 HOLD_TIMES_S: tuple[float, ...] = (0.1, 1.0)
@@ -582,78 +580,3 @@ def write_table(df: pd.DataFrame, path) -> None:
 
 
 # --------------------------------------------------------------------------- report section
-
-
-def _f(v, fmt="{:.3f}") -> str:
-    return "n/a" if v is None or pd.isna(v) else fmt.format(float(v))
-
-
-def robustness_section(summary: pd.DataFrame) -> list[str]:
-    """The ``reproduction.md`` section (Markdown lines) from ``robustness.csv``."""
-    lines = ["## Robustness: the feasibility condition under disturbance", "",
-             "The proposed tube, synthesized with each alpha mode, tracked by the **saturated** PPC of "
-             "eq. control_scheme under disturbances bounded by d_up: seeded random (piecewise constant, "
-             "per hold time), the outward worst case (pushes away from the tube centre at every instant) "
-             "and the four constant corners (`results/<run>/robustness.csv`, per run in "
-             "`robustness_runs.csv`). max|e| is over every RK4 step (an exit has |e| >= 1); "
-             "the margins use the tube's true max|cdot| and min wdot.", "",
-             "| variant | alpha mode | disturbance | runs | tube exits | worst max\\|e\\| | worst max\\|u\\|/u_max "
-             "| margin (mode's alpha) | margin (alpha = g_low) |",
-             "|---|---|---|---:|---:|---:|---:|---:|---:|"]
-    seen = set()
-    for r in summary.itertuples(index=False):
-        dist = f"random, hold {r.hold_s:g} s" if r.kind == "random" else (
-            "outward worst case" if r.kind == "outward" else "constant corners")
-        if r.synthesis != "ok":
-            if (r.variant, r.alpha_mode) not in seen:
-                seen.add((r.variant, r.alpha_mode))
-                lines.append(f"| {r.variant} | {r.alpha_mode} | all | 0 | no tube: synthesis {r.synthesis} | | | | |")
-            continue
-        margin = min(getattr(r, c) for c in summary.columns if c.startswith("margin_y"))
-        exits = f"**{r.exits}**" if r.exits else "0"
-        lines.append(f"| {r.variant} | {r.alpha_mode} | {dist} | {r.runs} | {exits} | {_f(r.worst_max_abs_e)} | "
-                     f"{_f(r.worst_u_ratio)} | {_f(margin)} | {_f(r.margin_conservative)} |")
-    ok = summary[summary["synthesis"] == "ok"]
-    lines.append("")
-    for (variant, mode), g in ok.groupby(["variant", "alpha_mode"], sort=False):
-        total, exits = int(g["runs"].sum()), int(g["exits"].sum())
-        margin = float(g[[c for c in g.columns if c.startswith("margin_y")]].astype(float).min().min())
-        verdict = "no tube exit" if exits == 0 else f"**{exits} tube exits**"
-        note = "; the condition holds and the output still leaves the tube" if exits and margin >= -1e-6 else ""
-        lines.append(f"- {variant}, alpha mode `{mode}` (condition met with margin {margin:.3f}; "
-                     f"with alpha = g_low: {float(g['margin_conservative'].iloc[0]):.3f}): "
-                     f"{verdict} in {total} runs, max|u|/u_max = {float(g['worst_u_ratio'].max()):.3f}{note}.")
-    infeasible = summary[summary["synthesis"] != "ok"][["variant", "alpha_mode", "synthesis"]].drop_duplicates()
-    for r in infeasible.itertuples(index=False):
-        lines.append(f"- {r.variant}, alpha mode `{r.alpha_mode}`: the synthesis declares the task {r.synthesis}.")
-    return lines + [""]
-
-
-def robustness_claims(summary: pd.DataFrame, *, variant: str = "default") -> list[dict]:
-    """Rows for the claims table of ``reproduction.md`` (``{"claim", "measured", "holds"}``, as
-    :func:`stt.reproduction.claims`): per alpha mode, the saturated PPC keeps the output in the
-    proposed tube with ``|u| <= u_max`` under every disturbance ``|d| <= d_up`` tried."""
-    out = []
-    rows = summary[summary["variant"] == variant]
-    for mode, g in rows.groupby("alpha_mode", sort=True):
-        claim = f"saturated PPC, proposed tube (alpha mode {mode}): stays in the tube, |u| <= u_max, for |d| <= d_up"
-        if (g["synthesis"] != "ok").any():
-            out.append({"claim": claim, "measured": f"no tube: synthesis {g['synthesis'].iloc[0]}", "holds": False})
-            continue
-        runs, exits = int(g["runs"].sum()), int(g["exits"].sum())
-        ratio = float(g["worst_u_ratio"].max())
-        measured = (f"{exits} exits in {runs} runs (random, outward, constant); worst max|e| = "
-                    f"{float(g['worst_max_abs_e'].max()):.3f}, max|u|/u_max = {ratio:.3f}")
-        out.append({"claim": claim, "measured": measured, "holds": exits == 0 and ratio <= 1.0})
-    ok = summary[summary["synthesis"] == "ok"]
-    for mode, g in ok.groupby("alpha_mode", sort=True):
-        per_tube = g.groupby("variant", sort=False).agg(exits=("exits", "sum"), runs=("runs", "sum"))
-        if per_tube.empty:
-            continue
-        failing = per_tube[per_tube["exits"] > 0]
-        measured = f"{len(per_tube)} tubes meet it ({', '.join(per_tube.index)}); " + (
-            "none has an exit" if failing.empty else
-            "exits in " + ", ".join(f"{v} ({r.exits}/{r.runs})" for v, r in failing.iterrows()))
-        out.append({"claim": f"feasibility condition (alpha mode {mode}) => saturated PPC stays in the tube for |d| <= d_up",
-                    "measured": measured, "holds": failing.empty})
-    return out

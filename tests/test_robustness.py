@@ -15,12 +15,11 @@ import pytest
 from stt.certificate import certify
 from stt.control import PPController
 from stt.dynamics import Disturbance
+from stt.reproduction import robustness_claims, robustness_section
 from stt.robustness import (
     VARIANTS,
     hold_times,
     monte_carlo,
-    robustness_claims,
-    robustness_section,
     run_study,
     simulate_batch,
     tube_margins,
