@@ -23,6 +23,11 @@ over the box ``c +- w`` (the paper's ``A_j (c +- w)`` with the sign picked per f
 ``max_j p_j > 0`` says a face of the obstacle separates it from the box.  The per-axis
 target reading makes eq. ``stt_opt_tc`` exactly ``T(t_c) in T`` for a box target.
 
+``cdot_max`` and ``wdot_min`` appear in no cost term, so (as the paper writes it) the
+solver returns *some* pair that satisfies the constraints, not the tight one; the
+result's stats record them as returned, and :mod:`stt.certificate` reports the true
+``sup |cdot|`` and ``inf wdot``.
+
 Since the Bernstein derivative's control points are the scaled differences (eq.
 ``stts_derivative``), the speed, width-rate and actuator constraints hold for all ``t``
 by the convex-hull property; only obstacle avoidance is sampled.
