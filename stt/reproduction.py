@@ -58,7 +58,10 @@ def claims(effort: pd.DataFrame, *, u_max: Sequence[float]) -> list[dict]:
 
 
 def _fmt(v: float) -> str:
-    return "n/a" if not np.isfinite(v) else f"{v:.3f}"
+    if not np.isfinite(v):
+        return "n/a"
+    text = f"{v:.3f}"
+    return "0.000" if text == "-0.000" else text
 
 
 def _effort_section(effort: pd.DataFrame, published: Mapping) -> list[str]:
