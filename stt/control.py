@@ -70,8 +70,12 @@ class PPController:
 
     def control(self, y, center, width) -> tuple[np.ndarray, np.ndarray]:
         """Return ``(u, e)``; raise :class:`TubeExit` when ``|e| >= 1`` on some axis."""
-        # Scalar math per axis: called at every controller sample, where NumPy's
-        # per-call overhead on 2-vectors costs more than the arithmetic.
+        u, e = self.control_values(y, center, width)
+        return np.array(u), np.array(e)
+
+    def control_values(self, y, center, width) -> tuple[list[float], list[float]]:
+        """:meth:`control` on plain float sequences, for the simulator's loop: NumPy's
+        per-call overhead on 2-vectors costs more than the arithmetic."""
         u, e = [], []
         for i, (yi, ci, wi) in enumerate(zip(y, center, width)):
             ei = (float(yi) - float(ci)) / float(wi)
@@ -81,4 +85,4 @@ class PPController:
             k = self.K[i]
             u.append(-self.u_max[i] * (2.0 / math.pi) * math.atan(k * eps) if self.saturated else -k * eps)
             e.append(ei)
-        return np.array(u), np.array(e)
+        return u, e

@@ -93,10 +93,9 @@ def simulate(tube, controller: PPController, options: SimulationOptions, *, syst
     # Tube on the integration grid (incl. half steps for RK4's stages), computed once.
     n_steps = n_ctrl * sub
     grid = np.arange(2 * n_steps + 1) * (h / 2.0)
-    centers_np, widths_np = tube.center(grid).T, tube.width(grid).T
-    # The inner RK4 loop runs on Python floats: for a 3-state robot, NumPy's per-call
-    # overhead would dominate the arithmetic several times over.
-    centers, widths = centers_np.tolist(), widths_np.tolist()
+    # The loops run on Python floats: for a 3-state robot, NumPy's per-call overhead
+    # would dominate the arithmetic several times over.
+    centers, widths = tube.center(grid).T.tolist(), tube.width(grid).T.tolist()
     m, n = system.n_output, system.n_state
     outward = dist.model == "outward"
     if outward:
@@ -120,19 +119,18 @@ def simulate(tube, controller: PPController, options: SimulationOptions, *, syst
         i0 = 2 * k * sub
         t_k = k * options.control_period
         try:
-            u_arr, e = controller.control(np.array(x[:m]), centers_np[i0], widths_np[i0])
+            u, e = controller.control_values(x[:m], centers[i0], widths[i0])
         except TubeExit as exit_:
             events.append({"t": t_k, "axis": exit_.axis, "kind": "tube_exit", "e": exit_.e})
             break
         rows_t.append(t_k)
         rows_x.append(list(x))
-        rows_u.append(u_arr)
+        rows_u.append(u)
         rows_e.append(e)
-        rows_c.append(centers_np[i0])
-        rows_w.append(widths_np[i0])
+        rows_c.append(centers[i0])
+        rows_w.append(widths[i0])
         if k == n_ctrl:
             break
-        u = u_arr.tolist()
         exit_event = None
         for s in range(sub):
             i = i0 + 2 * s
