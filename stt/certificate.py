@@ -91,7 +91,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -105,6 +105,7 @@ __all__ = [
     "ConditionResult",
     "Certificate",
     "certify",
+    "collision_intervals",
     "certificate_to_json",
     "save_certificate",
 ]
@@ -176,6 +177,24 @@ class Certificate:
             "parameters": self.parameters,
             "tube": self.tube,
         })
+
+
+def collision_intervals(report: Mapping) -> list[tuple[float, float]]:
+    """The time intervals (s) in which a certificate report (its JSON dict) found the tube
+    box meeting some obstacle, merged over obstacles and sorted."""
+    spans = sorted(
+        (float(a), float(b))
+        for name, cond in report.get("conditions", {}).items()
+        if name.startswith("obstacle:")
+        for a, b in cond.get("intersection_intervals_s") or []
+    )
+    merged: list[tuple[float, float]] = []
+    for a, b in spans:
+        if merged and a <= merged[-1][1]:
+            merged[-1] = (merged[-1][0], max(merged[-1][1], b))
+        else:
+            merged.append((a, b))
+    return merged
 
 
 def certificate_to_json(cert: Certificate) -> str:

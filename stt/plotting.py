@@ -91,6 +91,7 @@ METHOD_COLORS = {"proposed": "#0072B2", "das": "#D55E00", "proposed-saturated": 
 _EXTRA_COLORS = ("#CC79A7", "#E69F00", "#56B4E9", "#000000")
 DEFAULT_LABELS = {"proposed": "Proposed", "das": "Das et al.", "proposed-saturated": "Proposed (saturated)"}
 
+_COLLISION_COLOR = "#C00000"
 _EXIT_STYLE = {"marker": "x", "color": "red", "markersize": 6, "markeredgewidth": 1.4, "linestyle": "none", "zorder": 6}
 _LIMIT_STYLE = {"color": "0.25", "linestyle": "--", "linewidth": 0.8, "zorder": 1}
 _INPUT_STYLES = ("-", ":")
@@ -171,8 +172,21 @@ def _draw_set(ax, box: Box, text: str, *, color: str, limits: Box) -> None:
     ax.text(x, box.center[1], text, ha="left" if right else "right", va="center", fontsize=9, zorder=7)
 
 
-def _plane(ax, task, tubes, logs, colors, labels) -> None:
-    """Fig. 1(a): sets, obstacles, tube footprints, trajectories and tube exits."""
+def _draw_collisions(ax, tube, intervals, color: str) -> bool:
+    """Outline the tube box in red at times (s) where the certificate found it meeting an obstacle."""
+    drawn = False
+    for t0, t1 in intervals:
+        for t in np.linspace(t0, t1, 5):
+            lo, hi = tube.lower(t), tube.upper(t)
+            ax.add_patch(Rectangle(lo, *(hi - lo), fill=False, edgecolor=_COLLISION_COLOR, linestyle="--",
+                                   linewidth=0.7, zorder=5))
+            drawn = True
+    return drawn
+
+
+def _plane(ax, task, tubes, logs, colors, labels, collisions=None) -> None:
+    """Fig. 1(a): sets, obstacles, tube footprints, trajectories, tube exits and, from the
+    certificates, the boxes that meet an obstacle between the synthesis samples."""
     limits = _plane_limits(task, tubes)
     for obs in task.obstacles:
         verts = obs.vertices_2d(clip=limits)
@@ -189,6 +203,8 @@ def _plane(ax, task, tubes, logs, colors, labels) -> None:
         ax.contourf(xs, ys, mask, levels=[0.5, 1.5], colors=[colors[name]], alpha=0.18, zorder=3)
         ax.contour(xs, ys, mask, levels=[0.5], colors=[colors[name]], linewidths=0.6, zorder=3)
         handles[name] = [Patch(facecolor=colors[name], alpha=0.3, edgecolor=colors[name], linewidth=0.6)]
+    collided = any([_draw_collisions(ax, tubes[name], spans, colors[name])
+                    for name, spans in (collisions or {}).items() if name in tubes])
     for name, log in logs.items():
         style = "--" if log.saturated else "-"
         (line,) = ax.plot(log.y[:, 0], log.y[:, 1], style, color=colors[name], linewidth=1.0, zorder=4)
@@ -203,6 +219,9 @@ def _plane(ax, task, tubes, logs, colors, labels) -> None:
     if any(_exit_rows(log) for log in logs.values()):
         legend_handles.append(Line2D([], [], **_EXIT_STYLE))
         legend_labels.append("tube exit")
+    if collided:
+        legend_handles.append(Patch(fill=False, edgecolor=_COLLISION_COLOR, linestyle="--", linewidth=0.7))
+        legend_labels.append("tube meets obstacle")
     ax.legend(legend_handles, legend_labels, loc="upper left", handler_map={tuple: HandlerTuple(ndivide=None)})
     ax.set_xlim(limits.lower[0], limits.upper[0])
     ax.set_ylim(limits.lower[1], limits.upper[1])
@@ -261,11 +280,14 @@ def fig1(
     out_pdf,
     out_png,
     labels: Mapping[str, str] | None = None,
+    collisions: Mapping[str, Sequence[tuple[float, float]]] | None = None,
 ) -> None:
     """Render the paper's Fig. 1 to ``out_pdf`` and ``out_png``.
 
     ``tubes`` and ``logs`` are keyed by method (``"proposed"``, ``"das"``); ``logs`` may
     also hold ``"proposed-saturated"``. ``u_max`` is a scalar or one limit per axis.
+    ``collisions`` maps a method to the time intervals (s) in which its certificate found
+    the tube box meeting an obstacle (:func:`stt.certificate.collision_intervals`).
     """
     if task.m != 2:
         raise ValueError(f"fig1: draws a 2-D output plane, the task has {task.m} axes")
@@ -275,7 +297,7 @@ def fig1(
     with matplotlib.rc_context(STYLE):
         fig = Figure(figsize=(COLUMN_WIDTH_IN, 6.4), layout="constrained")
         grid = fig.add_gridspec(4, 1, height_ratios=(3.3, 1.0, 1.0, 1.15))
-        _plane(fig.add_subplot(grid[0]), task, tubes, logs, colors, labels)
+        _plane(fig.add_subplot(grid[0]), task, tubes, logs, colors, labels, collisions)
         time_axes = [fig.add_subplot(grid[k]) for k in (1, 2, 3)]
         for axis, ax in enumerate(time_axes[:2]):
             _axis_panel(ax, axis, tubes, logs, colors)

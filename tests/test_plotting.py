@@ -208,3 +208,19 @@ def test_table_rejects_missing_rows(logs):
     effort = _effort(logs)
     with pytest.raises(ValueError, match="no row for method 'das', input 'u2'"):
         table_tex(effort[~((effort["method"] == "das") & (effort["input"] == "u2"))])
+
+
+def test_fig1_marks_where_a_certificate_found_an_obstacle_hit(tmp_path, task, tubes, logs):
+    from stt.certificate import collision_intervals
+
+    report = {"conditions": {"obstacle:block": {"intersection_intervals_s": [[3.0, 3.4], [3.3, 3.6]]},
+                             "obstacle:pillar": {"intersection_intervals_s": []}, "width": {}}}
+    spans = collision_intervals(report)
+    assert spans == [(3.0, 3.6)]
+    plain, marked = tmp_path / "plain", tmp_path / "marked"
+    plain.mkdir(), marked.mkdir()
+    _render_fig1(plain, task, tubes, logs)
+    pdf, png = marked / "fig1.pdf", marked / "fig1.png"
+    fig1(task, tubes, logs, u_max=U_MAX, out_pdf=pdf, out_png=png, collisions={next(iter(tubes)): spans})
+    _assert_pdf_and_png(pdf, png)
+    assert png.read_bytes() != (plain / "fig1.png").read_bytes()

@@ -24,6 +24,7 @@ rule figures:
     """Fig. 1 (task, tubes, trajectories, inputs) and Fig. 2 (effort comparison)."""
     input:
         tubes=expand(f"{RESULTS}/tubes/{{method}}.json", method=METHODS),
+        certificates=expand(f"{RESULTS}/certificates/{{method}}.json", method=METHODS),
         logs=list(all_logs().values()),
     output:
         fig1_pdf=f"{FIGURES}/fig1.pdf",

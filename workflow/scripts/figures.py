@@ -1,3 +1,6 @@
+import json
+
+from stt.certificate import collision_intervals
 from stt.mcaplog import read_log
 from stt.pipeline import logged
 from stt.plotting import fig1, fig2
@@ -8,6 +11,8 @@ with logged(snakemake.log[0]):
     task = task_from_config(snakemake.params.task)
     tubes = {m: load_tube(p) for m, p in zip(snakemake.params.methods, snakemake.input.tubes)}
     logs = {label: read_log(p)[0] for label, p in zip(snakemake.params.log_labels, snakemake.input.logs)}
+    collisions = {m: collision_intervals(json.loads(open(p).read()))
+                  for m, p in zip(snakemake.params.methods, snakemake.input.certificates)}
     out, u_max = snakemake.output, snakemake.params.u_max
-    fig1(task, tubes, logs, u_max=u_max, out_pdf=out.fig1_pdf, out_png=out.fig1_png)
+    fig1(task, tubes, logs, u_max=u_max, out_pdf=out.fig1_pdf, out_png=out.fig1_png, collisions=collisions)
     fig2({m: logs[m] for m in snakemake.params.methods}, u_max=u_max, out_pdf=out.fig2_pdf, out_png=out.fig2_png)
