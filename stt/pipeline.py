@@ -52,11 +52,12 @@ def synthesize(cfg: Mapping[str, Any], method: str, out) -> dict:
 def certificate_parameters(cfg: Mapping[str, Any], tube) -> dict:
     """``w_min`` for the width condition (the method's own lower bound) and the actuator numbers."""
     from .synthesis import proposed_options_from_config
+    from .tube import MonomialBoundsTube
 
     task = task_from_config(cfg)
     options = proposed_options_from_config(cfg)
     bounds = system_bounds_from_config(cfg, task.m)
-    if tube.__class__.__name__ == "MonomialBoundsTube":
+    if isinstance(tube, MonomialBoundsTube):
         w_min = float(cfg["synthesis"]["das"]["eta_min"]) / 2.0
     else:
         w_min = options.w_min
@@ -109,7 +110,7 @@ def simulate_to_log(cfg: Mapping[str, Any], tube_path, out, *, method: str, satu
     return log
 
 
-def effort(log_paths: Mapping[str, Any], out_csv) -> "object":
+def effort(log_paths: Mapping[str, Any], out_csv):
     """Effort table (:mod:`stt.effort`) of the logs ``{method: path}`` written to ``out_csv``."""
     from .effort import effort_table, write_effort_csv
 
