@@ -254,12 +254,16 @@ def _minimize_max(points: np.ndarray, *, tol: float, max_depth: int) -> _Min:
             converged = False
             break
         P, a = P[keep], a[keep]
-        left, right = subdivide(P, 0.5)
-        P = np.stack([left, right], axis=1).reshape(-1, k, n)
-        a = np.stack([a, a + h / 2.0], axis=1).ravel()
-        h /= 2.0
+        P, a, h = _halve(P, a, h)
     lower = min(lower, best_val)
     return _Min(lower=lower, value=best_val, tau=best_tau, converged=converged and best_val - lower <= tol)
+
+
+def _halve(P: np.ndarray, a: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """Split every interval ``[a, a + h]`` (control points ``P``, shape ``(q, k, n)``) in two."""
+    left, right = subdivide(P, 0.5)
+    P = np.stack([left, right], axis=1).reshape(-1, *P.shape[1:])
+    return P, np.stack([a, a + h / 2.0], axis=1).ravel(), h / 2.0
 
 
 def _minimize_each(polys: np.ndarray, *, tol: float, max_depth: int) -> list[_Min]:
@@ -288,10 +292,7 @@ def _nonpositive_intervals(points: np.ndarray, *, tol: float, max_depth: int) ->
             pieces.extend((float(x), float(x + h)) for x in a[mixed])
             break
         P, a = P[mixed], a[mixed]
-        left, right = subdivide(P, 0.5)
-        P = np.stack([left, right], axis=1).reshape(-1, k, n)
-        a = np.stack([a, a + h / 2.0], axis=1).ravel()
-        h /= 2.0
+        P, a, h = _halve(P, a, h)
     merged: list[list[float]] = []
     for lo_t, hi_t in sorted(pieces):
         if merged and lo_t <= merged[-1][1]:

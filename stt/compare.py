@@ -24,7 +24,7 @@ from typing import Any, Sequence
 import numpy as np
 import pandas as pd
 
-from .effort import effort_rows
+from .effort import effort_of
 from .mcaplog import read_log
 
 __all__ = ["Comparison", "compare_logs", "format_comparison", "flatten"]
@@ -72,8 +72,7 @@ def compare_logs(paths: Sequence[str]) -> Comparison:
     effort_frames, dev_rows, event_rows, diff_rows, warnings = [], [], [], [], []
     base_cfg = flatten(base_meta.get("config") or {})
     for path, (log, meta) in zip(names, loaded):
-        u = pd.DataFrame({"t": log.t, **{f"u{i + 1}": log.u[:, i] for i in range(log.u.shape[1])}})
-        effort_frames.append(pd.DataFrame(effort_rows(u, method=meta.get("method", "?"), status=log.status)).assign(log=path))
+        effort_frames.append(pd.DataFrame(effort_of(log, method=meta.get("method", "?"))).assign(log=path))
         for ev in log.events:
             event_rows.append({"log": path, **ev})
         if path != names[0]:

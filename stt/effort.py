@@ -17,9 +17,9 @@ from typing import Mapping
 import numpy as np
 import pandas as pd
 
-from .mcaplog import read_metadata, read_topic
+from .mcaplog import read_log
 
-__all__ = ["effort_rows", "effort_table", "EFFORT_COLUMNS"]
+__all__ = ["effort_rows", "effort_of", "effort_table", "EFFORT_COLUMNS"]
 
 EFFORT_COLUMNS = ["method", "input", "u_min", "u_max", "sum_sq", "int_sq_dt", "status", "samples"]
 
@@ -46,12 +46,18 @@ def effort_rows(u: pd.DataFrame, *, method: str, status: str) -> list[dict]:
     return rows
 
 
+def effort_of(log, *, method: str) -> list[dict]:
+    """Effort rows of a :class:`~stt.simulate.SimulationLog` (its status included)."""
+    u = pd.DataFrame({"t": log.t, **{f"u{i + 1}": log.u[:, i] for i in range(log.u.shape[1])}})
+    return effort_rows(u, method=method, status=log.status)
+
+
 def effort_table(logs: Mapping[str, str]) -> pd.DataFrame:
     """One row per (log, input) for the logs ``{method: path}``, in the given order."""
     rows: list[dict] = []
     for method, path in logs.items():
-        status = read_metadata(path).get("status", "completed")
-        rows.extend(effort_rows(read_topic(path, "/control/u"), method=method, status=status))
+        log, _ = read_log(path)  # one validated pass over the file
+        rows.extend(effort_of(log, method=method))
     return pd.DataFrame(rows, columns=EFFORT_COLUMNS)
 
 

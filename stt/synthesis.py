@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Mapping
 
 import casadi as ca
@@ -327,7 +327,7 @@ class ProposedSynthesizer:
             options=options,
             actuator_margin=margin,
         )
-        object.__setattr__(result, "tube", BernsteinTube(C, W, task.t_c, stats=result.stats))
+        result = replace(result, tube=BernsteinTube(C, W, task.t_c, stats=result.stats))
         if raise_on_failure and not result.success:
             violated = result.violated
             what = ", ".join(f"{v} (by {residuals[v]:.3g})" for v in violated) or "none reported"
