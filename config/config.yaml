@@ -13,7 +13,7 @@ task:
   t_c: 7.5
   # Printed as [-1.1, 1.8] x [0.1, 0.9], which cannot contain the published tube at
   # t = 0 (C0 = (1.5, 0.5), W0 = 0.4). We use the box the published tube starts in
-  # (DESIGN.md section 2; README "Ambiguities").
+  # (docs/design.md section 2; README "Ambiguities").
   start_set: {lower: [1.1, 0.1], upper: [1.9, 0.9]}
   # Section Result: T = [4.6, 5.4] x [4.6, 5.4].
   target_set: {lower: [4.6, 4.6], upper: [5.4, 5.4]}

@@ -1,6 +1,6 @@
 """The Das et al. spatiotemporal tube baseline, solved as a feasibility problem with Z3.
 
-The method as its authors run it (DESIGN.md section 3), mapped to code:
+The method as its authors run it (docs/design.md section 3), mapped to code:
 
 * per output axis ``i`` a lower and an upper bound ``gamma_L,i(t)``, ``gamma_U,i(t)``,
   each a monomial polynomial in normalized time ``tau = t / t_c``:

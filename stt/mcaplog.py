@@ -1,4 +1,4 @@
-"""Simulation logs as MCAP files (DESIGN.md section 5 "MCAP"); imports ``mcap``, no CasADi.
+"""Simulation logs as MCAP files (docs/design.md section 5 "MCAP"); imports ``mcap``, no CasADi.
 
 The contract other people rely on:
 
@@ -92,7 +92,7 @@ def _series_schema(name: str, description: str, fields: Mapping[str, tuple[int, 
     return {
         "title": name,
         "description": description,
-        "$comment": "stt MCAP log contract, DESIGN.md section 5",
+        "$comment": "stt MCAP log contract, docs/design.md section 5",
         "type": "object",
         "properties": {
             key: {"type": "array", "items": {"type": "number"}, "minItems": n, "maxItems": n, "description": text}
@@ -107,7 +107,7 @@ def _events_schema() -> dict:
     return {
         "title": "stt.Event",
         "description": "A simulation event: the output left the tube (|e_axis| >= 1) at time t",
-        "$comment": "stt MCAP log contract, DESIGN.md section 5",
+        "$comment": "stt MCAP log contract, docs/design.md section 5",
         "type": "object",
         "properties": {
             "t": {"type": "number", "description": "Event time (s)"},
@@ -150,7 +150,7 @@ def _dumps(value, where: str) -> str:
     try:
         return json.dumps(value, allow_nan=False, separators=(",", ":"), default=_plain)
     except ValueError as exc:
-        raise ValueError(f"{where}: {exc} (MCAP logs carry no NaN or Infinity, DESIGN.md section 5)") from None
+        raise ValueError(f"{where}: {exc} (MCAP logs carry no NaN or Infinity, docs/design.md section 5)") from None
 
 
 def _require_finite(topic: str, t: np.ndarray, values: np.ndarray) -> None:
@@ -159,7 +159,7 @@ def _require_finite(topic: str, t: np.ndarray, values: np.ndarray) -> None:
         k = int(bad[0])
         raise ValueError(
             f"{topic}: row {k} (t = {t[k]} s) holds a non-finite value {values[k].tolist()}; "
-            "MCAP logs carry no NaN or Infinity (DESIGN.md section 5)"
+            "MCAP logs carry no NaN or Infinity (docs/design.md section 5)"
         )
 
 
@@ -268,7 +268,7 @@ def write_log(
     solver_stats: dict | None = None,
     controller: str = "unsaturated",
 ) -> None:
-    """Write ``log`` as an MCAP file at ``path`` (DESIGN.md section 5), atomically.
+    """Write ``log`` as an MCAP file at ``path`` (docs/design.md section 5), atomically.
 
     Everything is encoded (and checked for NaN / Infinity) before the file is opened, so
     a ``ValueError`` leaves no file behind; the same inputs give byte-identical files.

@@ -4,7 +4,7 @@ Paper mapping: Section Result publishes the proposed tube's control points ``C, 
 (degree 7, ``t_c = 7.5 s``); Section Comparison / Table ``tab:comp`` publishes, for the
 unsaturated law ``u = -K eps`` with ``K = diag(1.5, 1.5)``, the per-input ``u_min``,
 ``u_max`` and ``sum ||u_i||^2`` ("Proposed" column). The disturbance, the time step and
-the initial state are *not* published (DESIGN.md section 2, last bullet).
+the initial state are *not* published (docs/design.md section 2, last bullet).
 
 This module
 

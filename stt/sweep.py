@@ -13,7 +13,7 @@ eq. stt_opt_actuator_constraints)  smallest ``u_max`` for which eq. ``stts_opt``
 ``d_up`` (Assumption 2)            a disturbance sweep, ``system.d_up`` following the bound
 degree 7 (Section Result)          a ``synthesis.proposed.degree`` sweep
 "Z3 returns *a* feasible tube"     :func:`claim_robustness`: the baseline over degree x sample
-(DESIGN.md section 3)              step x Z3 seed against the paper run's proposed log
+(docs/design.md section 3)              step x Z3 seed against the paper run's proposed log
 =================================  ==========================================================
 
 **Sweep spec** (config section ``sweep``, see ``config/sweeps/*.yaml``): ``parameters`` maps a

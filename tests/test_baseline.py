@@ -1,4 +1,4 @@
-"""Tests for stt.baseline: the Das et al. tube baseline solved with Z3 (DESIGN.md section 3)."""
+"""Tests for stt.baseline: the Das et al. tube baseline solved with Z3 (docs/design.md section 3)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Tests for stt.mcaplog: the MCAP log contract of DESIGN.md section 5."""
+"""Tests for stt.mcaplog: the MCAP log contract of docs/design.md section 5."""
 
 from __future__ import annotations
 

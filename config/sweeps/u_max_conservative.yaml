@@ -1,5 +1,5 @@
 # Sweep: u_max with the conservative actuator constraint alpha = g_low
-# (synthesis.proposed.alpha_mode: conservative, DESIGN.md section 2), where the
+# (synthesis.proposed.alpha_mode: conservative, docs/design.md section 2), where the
 # feasibility frontier falls inside the grid.
 #   snakemake -j2 --configfile config/sweeps/u_max_conservative.yaml
 # Spec format: see config/sweeps/u_max.yaml.
