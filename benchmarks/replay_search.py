@@ -7,10 +7,10 @@ Run from the repository root::
 The paper publishes the proposed tube (C, W) and, for the unsaturated law
 ``u = -K eps`` with ``K = diag(1.5, 1.5)``, the per-input ``u_min``, ``u_max`` and
 ``sum ||u||^2`` (Table ``tab:comp``, "Proposed"), but not the disturbance, the time
-step or the initial state. :func:`stt.replay.search` scans the control/logging period,
+step or the initial state. :func:`replay_model.search` scans the control/logging period,
 the initial state inside the tube at t = 0 and the disturbance (none, constant per
 axis, sinusoid) on a fast exact model (``dt = control_period``, ``x3 = 0``), refines the
-best grid points, and confirms the best candidates with :func:`stt.simulate.simulate`
+best grid points, and confirms the best candidates with :func:`stt.simulator.simulate`
 at ``dt = 1 ms``.
 
 Prints the ranked top 10 (one row per disturbance family and period), the search log,
@@ -28,8 +28,9 @@ import sys
 import time
 
 import pandas as pd
+from replay_model import search
 
-from stt.replay import load_published, options_from_settings, replay, residual_table, search
+from stt.replay import load_published, options_from_settings, replay, residual_table
 
 COLUMNS = [
     "rank", "family", "control_period", "x1_offset", "x2_offset", "d1", "d2", "A1", "A2", "f_hz", "phase",

@@ -14,7 +14,7 @@ On the paper scenario (``config/config.yaml``, degree 7, default sampling) it pr
    lifted; same constraints, IPOPT options and initial guess), timed with
    ``opti.solve()`` per solve (so Opti's per-solve overhead is included), the ratio
    Opti / ours, and both objectives with a 1e-4 agreement check;
-3. the simulation speed, ``t_c / wall time`` of :func:`stt.simulate.simulate` on the
+3. the simulation speed, ``t_c / wall time`` of :func:`stt.simulator.simulate` on the
    synthesized tube with the unsaturated controller, at ``dt = control_period = 1 ms``
    and at the config's control period.
 
@@ -42,9 +42,11 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 import yaml
+from stt.options import ProposedOptions
+from stt.scenario import Scenario
+from stt.simulator import SimulationOptions, simulate
 
-from stt.simulate import SimulationOptions, controller_from_config, simulate, simulation_options_from_config
-from stt.synthesis import proposed_options_from_config, synthesizer_for
+from stt.synthesis import synthesizer_for
 from stt.task import system_bounds_from_config, task_from_config
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -239,7 +241,7 @@ def main() -> int:
     config = yaml.safe_load(CONFIG.read_text())
     task = task_from_config(config)
     bounds = system_bounds_from_config(config, task.m)
-    options = proposed_options_from_config(config)
+    options = ProposedOptions.from_section(config["synthesis"]["proposed"])
     u_max = config["controller"]["u_max"]
     print(
         f"casadi {ca.__version__}; paper scenario {CONFIG.relative_to(ROOT)}: degree {options.degree}, "
@@ -292,8 +294,8 @@ def main() -> int:
         )
 
     # 3. simulation speed, unsaturated PPC on the synthesized tube
-    controller = controller_from_config(config, task.m, saturated=False)
-    cfg_sim = simulation_options_from_config(config, task.m)
+    controller = Scenario.from_config(config).controller_for(saturated=False)
+    cfg_sim = SimulationOptions.from_section(config["simulation"], task.m)
     sim_1ms = SimulationOptions(
         dt=0.001, control_period=0.001, initial_state=cfg_sim.initial_state, disturbance=cfg_sim.disturbance
     )

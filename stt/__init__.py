@@ -1,4 +1,33 @@
 """stt: actuator-aware spatiotemporal tubes (Patra & Krishna), the Das et al. baseline,
-prescribed-performance tracking and the reproducible comparison of the two."""
+prescribed-performance tracking and the reproducible comparison of the two.
+
+The public API (:mod:`stt.api`), loaded on first use so that ``import stt.config``
+stays light::
+
+    scenario = stt.load_scenario("config/config.yaml")
+    result = stt.synthesize(scenario, method="proposed")
+    certificate = stt.certify(scenario, result)
+    log = stt.simulate(scenario, result)
+"""
 
 __version__ = "0.1.0"
+
+__all__ = ["load_scenario", "synthesize", "certify", "simulate", "tabulate", "Scenario", "methods"]
+
+_API = {"load_scenario", "synthesize", "certify", "simulate", "tabulate"}
+
+
+def __getattr__(name):
+    if name in _API:
+        from . import api
+
+        return getattr(api, name)
+    if name == "Scenario":
+        from .scenario import Scenario
+
+        return Scenario
+    if name == "methods":
+        import importlib
+
+        return importlib.import_module(".methods", __name__)
+    raise AttributeError(f"module 'stt' has no attribute {name!r}")

@@ -12,7 +12,7 @@ import tempfile
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes"]
+__all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes", "write_csv", "write_json", "FLOAT_FORMAT"]
 
 
 @contextlib.contextmanager
@@ -40,3 +40,23 @@ def atomic_write_bytes(path, data: bytes) -> None:
 
 def atomic_write_text(path, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
+
+
+#: The one float format of every CSV the project writes: equal numbers, equal bytes.
+FLOAT_FORMAT = "%.9g"
+
+
+def write_csv(table, path) -> None:
+    """A pandas table as CSV: :data:`FLOAT_FORMAT`, ``\\n`` line ends, missing values as
+    empty cells, no index; written atomically."""
+    atomic_write_text(path, table.to_csv(index=False, float_format=FLOAT_FORMAT, na_rep="", lineterminator="\n"))
+
+
+def write_json(path, doc, *, sort_keys: bool = True) -> None:
+    """``doc`` as indented JSON (no NaN or Infinity: :func:`stt.jsonsafe.json_safe` first),
+    one trailing newline; written atomically."""
+    import json
+
+    from .jsonsafe import json_safe
+
+    atomic_write_text(path, json.dumps(json_safe(doc), indent=2, sort_keys=sort_keys, allow_nan=False) + "\n")

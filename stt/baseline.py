@@ -43,83 +43,18 @@ import math
 import time
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any, Mapping
 
 import numpy as np
 import z3
 
 from .errors import SynthesisError, SynthesisTimeout
+from .options import DasOptions
 from .task import Box, Polytope, Task
 from .tube import MonomialBoundsTube
 
-__all__ = ["DasOptions", "DasResult", "das_options_from_config", "synthesize_das", "sample_times", "sampled_violations"]
+__all__ = ["DasOptions", "DasResult", "synthesize_das", "sample_times", "sampled_violations"]
 
 _FIELD = "synthesis.das"
-
-
-def _is_int(value) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
-
-
-def _is_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-
-
-@dataclass(frozen=True, kw_only=True)
-class DasOptions:
-    """Settings of the Das et al. baseline (config section ``synthesis.das``).
-
-    ``eta_min`` and ``eta_max`` bound the FULL width ``gamma_U - gamma_L`` strictly.
-    ``sample_dt <= t_c`` is checked by :func:`synthesize_das`, which knows ``t_c``.
-    """
-
-    degree: int
-    sample_dt: float
-    eta_min: float
-    eta_max: float
-    seed: int = 0
-    timeout_s: float = 120.0
-
-    def __post_init__(self):
-        if not (_is_int(self.degree) and self.degree >= 1):
-            raise ValueError(f"{_FIELD}.degree: must be an integer >= 1, got {self.degree!r}")
-        if not (_is_number(self.sample_dt) and self.sample_dt > 0):
-            raise ValueError(f"{_FIELD}.sample_dt: must be a positive number of seconds, got {self.sample_dt!r}")
-        if not (_is_number(self.eta_min) and self.eta_min >= 0):
-            raise ValueError(f"{_FIELD}.eta_min: must be a number >= 0, got {self.eta_min!r}")
-        if not (_is_number(self.eta_max) and self.eta_max > self.eta_min):
-            raise ValueError(f"{_FIELD}.eta_max: must be a number > eta_min = {self.eta_min!r}, got {self.eta_max!r}")
-        if not (_is_int(self.seed) and 0 <= self.seed < 2**32):
-            raise ValueError(f"{_FIELD}.seed: must be an integer in [0, 2**32), got {self.seed!r}")
-        if not (_is_number(self.timeout_s) and self.timeout_s > 0):
-            raise ValueError(f"{_FIELD}.timeout_s: must be a positive number of seconds, got {self.timeout_s!r}")
-
-    @property
-    def timeout_ms(self) -> int:
-        """Z3's ``timeout`` parameter: whole milliseconds, at least 1 (0 would mean no limit)."""
-        return max(1, math.ceil(self.timeout_s * 1000))
-
-
-def das_options_from_config(config: Mapping[str, Any]) -> DasOptions:
-    """Build :class:`DasOptions` from ``config["synthesis"]["das"]`` (the one conversion point)."""
-    section: Any = config
-    for where, key in (("synthesis", "synthesis"), (_FIELD, "das")):
-        if not isinstance(section, Mapping) or key not in section:
-            raise ValueError(f"{where}: required field is missing")
-        section = section[key]
-    if not isinstance(section, Mapping):
-        raise ValueError(f"{_FIELD}: expected a mapping, got {type(section).__name__}")
-    for name in ("degree", "sample_dt", "eta_min", "eta_max"):
-        if name not in section:
-            raise ValueError(f"{_FIELD}.{name}: required field is missing")
-    optional = {name: section[name] for name in ("seed", "timeout_s") if name in section}
-    return DasOptions(
-        degree=section["degree"],
-        sample_dt=section["sample_dt"],
-        eta_min=section["eta_min"],
-        eta_max=section["eta_max"],
-        **optional,
-    )
 
 
 @dataclass(frozen=True, kw_only=True)

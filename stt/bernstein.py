@@ -16,6 +16,8 @@ on [0, 1]) plus de Casteljau subdivision gives the rigorous bounds that
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
 from math import comb
 
 import numpy as np
@@ -30,6 +32,10 @@ __all__ = [
     "hull_bounds",
     "monomial_to_bernstein",
     "bernstein_to_monomial",
+    "CertifiedMin",
+    "minimize_max",
+    "minimize_each",
+    "nonpositive_intervals",
 ]
 
 
@@ -142,3 +148,98 @@ def bernstein_to_monomial(points) -> np.ndarray:
         for i in range(j + 1):
             t[j, i] = comb(d, j) * comb(j, i) * (-1) ** (j - i)
     return c @ t.T
+
+
+# --------------------------------------------------------------------------- certified minima (branch and bound)
+
+
+@dataclass(frozen=True)
+class CertifiedMin:
+    """``lower <= min_tau f <= value = f(tau)``; ``converged`` iff ``value - lower <= tol``."""
+
+    lower: float
+    value: float
+    tau: float
+    converged: bool
+
+
+def minimize_max(points: np.ndarray, *, tol: float, max_depth: int) -> "CertifiedMin":
+    """Certified minimum over ``tau in [0, 1]`` of ``f(tau) = max_k p_k(tau)``, ``points`` of shape ``(K, n)``."""
+    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    k, n = pts.shape
+
+    def f(taus: np.ndarray) -> np.ndarray:
+        return evaluate(pts, taus).max(axis=0)
+
+    cand = np.array([0.0, 1.0])
+    vals = f(cand)
+    j = int(np.argmin(vals))
+    best_val, best_tau = float(vals[j]), float(cand[j])
+    P = pts[None]
+    a = np.zeros(1)
+    h = 1.0
+    lower = math.inf
+    converged = True
+    for depth in range(max_depth + 1):
+        lo = hull_bounds(P)[0].max(axis=-1)  # lower bound of max_k p_k on each interval
+        mids = a + h / 2.0
+        fm = f(mids)
+        j = int(np.argmin(fm))
+        if fm[j] < best_val:
+            best_val, best_tau = float(fm[j]), float(mids[j])
+        keep = lo < best_val - tol
+        if np.any(~keep):
+            lower = min(lower, float(lo[~keep].min()))
+        if not np.any(keep):
+            break
+        if depth == max_depth:
+            lower = min(lower, float(lo[keep].min()))
+            converged = False
+            break
+        P, a = P[keep], a[keep]
+        P, a, h = _halve(P, a, h)
+    lower = min(lower, best_val)
+    return CertifiedMin(lower=lower, value=best_val, tau=best_tau, converged=converged and best_val - lower <= tol)
+
+
+def _halve(P: np.ndarray, a: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """Split every interval ``[a, a + h]`` (control points ``P``, shape ``(q, k, n)``) in two."""
+    left, right = subdivide(P, 0.5)
+    P = np.stack([left, right], axis=1).reshape(-1, *P.shape[1:])
+    return P, np.stack([a, a + h / 2.0], axis=1).ravel(), h / 2.0
+
+
+def minimize_each(polys: np.ndarray, *, tol: float, max_depth: int) -> list["CertifiedMin"]:
+    """Certified minimum of each single polynomial (rows of ``polys``)."""
+    return [minimize_max(p[None], tol=tol, max_depth=max_depth) for p in np.atleast_2d(polys)]
+
+
+def nonpositive_intervals(points: np.ndarray, *, tol: float, max_depth: int) -> list[list[float]]:
+    """Outer approximation of ``{tau : max_k p_k(tau) <= 0}`` as merged ``[a, b]`` intervals in tau:
+    intervals certainly inside, plus those still undecided at length ``< tol``."""
+    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    k, n = pts.shape
+    P = pts[None]
+    a = np.zeros(1)
+    h = 1.0
+    pieces: list[tuple[float, float]] = []
+    for depth in range(max_depth + 1):
+        lo_k, hi_k = hull_bounds(P)
+        lo, hi = lo_k.max(axis=-1), hi_k.max(axis=-1)
+        meets = hi <= 0.0
+        mixed = (~meets) & (lo <= 0.0)
+        pieces.extend((float(x), float(x + h)) for x in a[meets])
+        if not np.any(mixed):
+            break
+        if h < tol or depth == max_depth:
+            pieces.extend((float(x), float(x + h)) for x in a[mixed])
+            break
+        P, a = P[mixed], a[mixed]
+        P, a, h = _halve(P, a, h)
+    merged: list[list[float]] = []
+    for lo_t, hi_t in sorted(pieces):
+        if merged and lo_t <= merged[-1][1]:
+            merged[-1][1] = max(merged[-1][1], hi_t)
+        else:
+            merged.append([lo_t, hi_t])
+    return merged

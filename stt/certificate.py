@@ -96,8 +96,9 @@ from typing import Any, Mapping
 import numpy as np
 
 from .atomic import atomic_write_text
-from .bernstein import derivative, evaluate, hull_bounds, subdivide
+from .bernstein import derivative, minimize_each, minimize_max, nonpositive_intervals
 from .jsonsafe import json_safe
+from .separation import axis_extents, box_margins, separating_functions
 from .task import Box, Polytope, Task, as_axis_vector
 
 __all__ = [
@@ -117,7 +118,6 @@ VIOLATED = "violated"
 UNDECIDED = "undecided"
 INFORMATIONAL = "informational"
 
-_EXTENT_PAD = 1e-9  # relative outward rounding of LP-computed polytope extents
 
 
 # --------------------------------------------------------------------------- results
@@ -207,99 +207,7 @@ def save_certificate(cert: Certificate, path) -> None:
     atomic_write_text(path, certificate_to_json(cert))
 
 
-# --------------------------------------------------------------------------- branch and bound
-
-
-@dataclass(frozen=True)
-class _Min:
-    """``lower <= min_tau f <= value = f(tau)``; ``converged`` iff ``value - lower <= tol``."""
-
-    lower: float
-    value: float
-    tau: float
-    converged: bool
-
-
-def _minimize_max(points: np.ndarray, *, tol: float, max_depth: int) -> _Min:
-    """Certified minimum over ``tau in [0, 1]`` of ``f(tau) = max_k p_k(tau)``, ``points`` of shape ``(K, n)``."""
-    pts = np.atleast_2d(np.asarray(points, dtype=float))
-    k, n = pts.shape
-
-    def f(taus: np.ndarray) -> np.ndarray:
-        return evaluate(pts, taus).max(axis=0)
-
-    cand = np.array([0.0, 1.0])
-    vals = f(cand)
-    j = int(np.argmin(vals))
-    best_val, best_tau = float(vals[j]), float(cand[j])
-    P = pts[None]
-    a = np.zeros(1)
-    h = 1.0
-    lower = math.inf
-    converged = True
-    for depth in range(max_depth + 1):
-        lo = hull_bounds(P)[0].max(axis=-1)  # lower bound of max_k p_k on each interval
-        mids = a + h / 2.0
-        fm = f(mids)
-        j = int(np.argmin(fm))
-        if fm[j] < best_val:
-            best_val, best_tau = float(fm[j]), float(mids[j])
-        keep = lo < best_val - tol
-        if np.any(~keep):
-            lower = min(lower, float(lo[~keep].min()))
-        if not np.any(keep):
-            break
-        if depth == max_depth:
-            lower = min(lower, float(lo[keep].min()))
-            converged = False
-            break
-        P, a = P[keep], a[keep]
-        P, a, h = _halve(P, a, h)
-    lower = min(lower, best_val)
-    return _Min(lower=lower, value=best_val, tau=best_tau, converged=converged and best_val - lower <= tol)
-
-
-def _halve(P: np.ndarray, a: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, float]:
-    """Split every interval ``[a, a + h]`` (control points ``P``, shape ``(q, k, n)``) in two."""
-    left, right = subdivide(P, 0.5)
-    P = np.stack([left, right], axis=1).reshape(-1, *P.shape[1:])
-    return P, np.stack([a, a + h / 2.0], axis=1).ravel(), h / 2.0
-
-
-def _minimize_each(polys: np.ndarray, *, tol: float, max_depth: int) -> list[_Min]:
-    """Certified minimum of each single polynomial (rows of ``polys``)."""
-    return [_minimize_max(p[None], tol=tol, max_depth=max_depth) for p in np.atleast_2d(polys)]
-
-
-def _nonpositive_intervals(points: np.ndarray, *, tol: float, max_depth: int) -> list[list[float]]:
-    """Outer approximation of ``{tau : max_k p_k(tau) <= 0}`` as merged ``[a, b]`` intervals in tau:
-    intervals certainly inside, plus those still undecided at length ``< tol``."""
-    pts = np.atleast_2d(np.asarray(points, dtype=float))
-    k, n = pts.shape
-    P = pts[None]
-    a = np.zeros(1)
-    h = 1.0
-    pieces: list[tuple[float, float]] = []
-    for depth in range(max_depth + 1):
-        lo_k, hi_k = hull_bounds(P)
-        lo, hi = lo_k.max(axis=-1), hi_k.max(axis=-1)
-        meets = hi <= 0.0
-        mixed = (~meets) & (lo <= 0.0)
-        pieces.extend((float(x), float(x + h)) for x in a[meets])
-        if not np.any(mixed):
-            break
-        if h < tol or depth == max_depth:
-            pieces.extend((float(x), float(x + h)) for x in a[mixed])
-            break
-        P, a = P[mixed], a[mixed]
-        P, a, h = _halve(P, a, h)
-    merged: list[list[float]] = []
-    for lo_t, hi_t in sorted(pieces):
-        if merged and lo_t <= merged[-1][1]:
-            merged[-1][1] = max(merged[-1][1], hi_t)
-        else:
-            merged.append([lo_t, hi_t])
-    return merged
+# --------------------------------------------------------------------------- decisions
 
 
 def _decide(lower: float, value: float, threshold: float, *, slack: float = 0.0, strict: bool = False) -> tuple[bool, str]:
@@ -317,65 +225,6 @@ def _decide(lower: float, value: float, threshold: float, *, slack: float = 0.0,
     return False, UNDECIDED
 
 
-# --------------------------------------------------------------------------- geometry
-
-
-def _axis_extents(poly: Polytope) -> tuple[np.ndarray, np.ndarray, bool]:
-    """``(lo, hi, empty)``: the obstacle's bounding box (``+-inf`` where unbounded)."""
-    A, b = poly.A_array, poly.b_array
-    m = A.shape[1]
-    lo, hi = np.full(m, -np.inf), np.full(m, np.inf)
-    if np.all(np.count_nonzero(A, axis=1) == 1):
-        # Every face is axis-aligned: the polytope is exactly a product of intervals.
-        for row, bf in zip(A, b):
-            i = int(np.flatnonzero(row)[0])
-            bound = bf / row[i]
-            if row[i] > 0:
-                hi[i] = min(hi[i], bound)
-            else:
-                lo[i] = max(lo[i], bound)
-        return lo, hi, bool(np.any(lo > hi))
-    from scipy.optimize import linprog
-
-    for i in range(m):
-        for sign in (1.0, -1.0):
-            cost = np.zeros(m)
-            cost[i] = sign
-            res = linprog(cost, A_ub=A, b_ub=b, bounds=[(None, None)] * m, method="highs")
-            if res.status == 2:
-                return lo, hi, True
-            if res.status == 3:
-                continue
-            if res.status != 0:
-                raise RuntimeError(f"obstacle {poly.name}: extent LP failed ({res.message})")
-            v = float(res.x[i])
-            pad = _EXTENT_PAD * max(1.0, abs(v))
-            if sign > 0:
-                lo[i] = v - pad
-            else:
-                hi[i] = v + pad
-    return lo, hi, False
-
-
-def _separating_functions(C: np.ndarray, W: np.ndarray, poly: Polytope, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Bernstein control points ``(K, d + 1)`` of every separating function ``s_k``."""
-    A, b = poly.A_array, poly.b_array
-    norms = np.linalg.norm(A, axis=1)
-    a_unit = A / norms[:, None]
-    rows = [a_unit @ C - np.abs(a_unit) @ W - (b / norms)[:, None]]
-    for i in range(C.shape[0]):
-        if np.isfinite(hi[i]):
-            rows.append((C[i] - W[i] - hi[i])[None])
-        if np.isfinite(lo[i]):
-            rows.append((lo[i] - C[i] - W[i])[None])
-    return np.vstack(rows)
-
-
-def _box_margins(c: np.ndarray, w: np.ndarray, box: Box) -> np.ndarray:
-    """Containment slack of ``c +- w`` in ``box``: ``(2, m)``, rows lower side, upper side."""
-    return np.vstack([c - w - np.array(box.lower), np.array(box.upper) - c - w])
-
-
 def _message(status: str, text: str) -> str:
     return f"{status}: {text}"
 
@@ -384,7 +233,7 @@ def _message(status: str, text: str) -> str:
 
 
 def _width(W, w_min, t_c, tol, depth, slack) -> ConditionResult:
-    res = _minimize_each(W, tol=tol, max_depth=depth)
+    res = minimize_each(W, tol=tol, max_depth=depth)
     i = int(np.argmin([r.value for r in res]))
     lower = min(r.lower for r in res)
     passed, status = _decide(lower, res[i].value, w_min, slack=slack)
@@ -403,7 +252,7 @@ def _width(W, w_min, t_c, tol, depth, slack) -> ConditionResult:
 
 
 def _endpoint_box(name, c, w, box: Box, when_s, slack) -> ConditionResult:
-    margins = _box_margins(c, w, box)
+    margins = box_margins(c, w, box)
     side, axis = np.unravel_index(int(np.argmin(margins)), margins.shape)
     worst = float(margins[side, axis])
     passed, status = _decide(worst, worst, 0.0, slack=slack)
@@ -436,7 +285,7 @@ def _workspace(C, W, box: Box, t_c, tol, depth, slack) -> ConditionResult:
     lo = np.array(box.lower)[:, None]
     hi = np.array(box.upper)[:, None]
     polys = np.vstack([C - W - lo, hi - C - W])
-    res = _minimize_each(polys, tol=tol, max_depth=depth)
+    res = minimize_each(polys, tol=tol, max_depth=depth)
     j = int(np.argmin([r.value for r in res]))
     lower = min(r.lower for r in res)
     passed, status = _decide(lower, res[j].value, 0.0, slack=slack)
@@ -453,13 +302,13 @@ def _workspace(C, W, box: Box, t_c, tol, depth, slack) -> ConditionResult:
 
 
 def _obstacle(C, W, poly: Polytope, t_c, tol, depth) -> ConditionResult:
-    lo, hi, empty = _axis_extents(poly)
+    lo, hi, empty = axis_extents(poly)
     extent = {"extent_lower": lo.tolist(), "extent_upper": hi.tolist()}
     if empty:
         return ConditionResult(True, math.inf, None, PROVED, {
             **extent, "message": _message(PROVED, f"obstacle {poly.name} is empty")})
-    S = _separating_functions(C, W, poly, lo, hi)
-    r = _minimize_max(S, tol=tol, max_depth=depth)
+    S = separating_functions(C, W, poly, lo, hi)
+    r = minimize_max(S, tol=tol, max_depth=depth)
     passed, status = _decide(r.lower, r.value, 0.0, strict=True)
     data: dict[str, Any] = {
         "lower_bound": r.lower,
@@ -472,7 +321,7 @@ def _obstacle(C, W, poly: Polytope, t_c, tol, depth) -> ConditionResult:
     }
     text = f"min_t clearance = {r.value:.6g} at t = {r.tau * t_c:.4g} s (certified >= {r.lower:.6g})"
     if not passed:
-        intervals = _nonpositive_intervals(S, tol=tol, max_depth=depth)
+        intervals = nonpositive_intervals(S, tol=tol, max_depth=depth)
         data["intersection_intervals_s"] = [[x * t_c, y * t_c] for x, y in intervals]
         data["intersection_resolution_s"] = tol * t_c
         if intervals:
@@ -486,7 +335,7 @@ def _abs_max(D: np.ndarray, tol, depth) -> tuple[list[float], list[float], list[
     """Per row of ``D``: attained ``max_tau |p|``, its certified upper bound, and the tau."""
     vals, ups, taus = [], [], []
     for p in D:
-        r_pos, r_neg = _minimize_max(-p[None], tol=tol, max_depth=depth), _minimize_max(p[None], tol=tol, max_depth=depth)
+        r_pos, r_neg = minimize_max(-p[None], tol=tol, max_depth=depth), minimize_max(p[None], tol=tol, max_depth=depth)
         pick = r_pos if -r_pos.value >= -r_neg.value else r_neg
         vals.append(-pick.value)
         ups.append(max(-r_pos.lower, -r_neg.lower))
@@ -507,7 +356,7 @@ def _rates(C, W, t_c, tol, depth) -> tuple[ConditionResult, ConditionResult, dic
         "axis": i,
         "message": _message(INFORMATIONAL, "max_t |cdot_i(t)| = " + ", ".join(f"{v:.6g}" for v in speed)),
     })
-    rate = _minimize_each(dW, tol=tol, max_depth=depth)
+    rate = minimize_each(dW, tol=tol, max_depth=depth)
     j = int(np.argmin([r.value for r in rate]))
     width_rate = ConditionResult(True, rate[j].value, rate[j].tau * t_c, INFORMATIONAL, {
         "per_axis_min": [r.value for r in rate],
@@ -520,8 +369,8 @@ def _rates(C, W, t_c, tol, depth) -> tuple[ConditionResult, ConditionResult, dic
     # Pointwise max_t (|cdot_i| - wdot_i) = max over signs of max_t (+-cdot_i - wdot_i).
     point_val, point_up, point_tau = [], [], []
     for i_ax in range(dC.shape[0]):
-        r_pos = _minimize_max(-(dC[i_ax] - dW[i_ax])[None], tol=tol, max_depth=depth)
-        r_neg = _minimize_max(-(-dC[i_ax] - dW[i_ax])[None], tol=tol, max_depth=depth)
+        r_pos = minimize_max(-(dC[i_ax] - dW[i_ax])[None], tol=tol, max_depth=depth)
+        r_neg = minimize_max(-(-dC[i_ax] - dW[i_ax])[None], tol=tol, max_depth=depth)
         pick = r_pos if -r_pos.value >= -r_neg.value else r_neg
         point_val.append(-pick.value)
         point_up.append(max(-r_pos.lower, -r_neg.lower))

@@ -10,27 +10,32 @@ import argparse
 import sys
 from pathlib import Path
 
-from .config import ConfigError, load_config
+from . import methods
+from .config import ConfigError
 from .errors import LogError, SynthesisError
 
 __all__ = ["main"]
 
 
-def _cmd_synthesize(args) -> int:
-    from .pipeline import synthesize
+def _scenario(args):
+    from .api import load_scenario
 
-    cfg = load_config(args.config)
-    stats = synthesize(cfg, args.method, args.out)
+    return load_scenario(args.config)
+
+
+def _cmd_synthesize(args) -> int:
+    from .api import synthesize
+
+    stats = synthesize(_scenario(args), method=args.method, out=args.out).stats
     keys = ("status", "iterations", "solve_time_s", "n_constraints")
     print(f"{args.method}: wrote {args.out} (" + ", ".join(f"{k}={stats[k]}" for k in keys if k in stats) + ")")
     return 0
 
 
 def _cmd_verify(args) -> int:
-    from .pipeline import verify
+    from .api import certify
 
-    cfg = load_config(args.config)
-    cert = verify(cfg, args.tube, args.out)
+    cert = certify(_scenario(args), args.tube, out=args.out)
     for name, cond in cert.conditions.items():
         mark = "pass" if cond.passed else "FAIL"
         print(f"{mark:4s}  {name:24s} worst={cond.worst:+.6g}" + (f" at t={cond.when_s:.4f}s" if cond.when_s is not None else ""))
@@ -39,11 +44,10 @@ def _cmd_verify(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    from .pipeline import simulate_to_log
+    from .api import simulate
 
-    cfg = load_config(args.config)
     method = args.method or Path(args.tube).stem
-    log = simulate_to_log(cfg, args.tube, args.out, method=method, saturated=args.saturated)
+    log = simulate(_scenario(args), args.tube, saturated=args.saturated, method=method, out=args.out)
     print(f"{method}: {len(log.t)} samples, status {log.status}, max|u| = {abs(log.u).max(axis=0).round(4).tolist()} -> {args.out}")
     for ev in log.events:
         print(f"event: {ev['kind']} at t={ev['t']:.4f}s axis {ev['axis']} (e={ev['e']:+.4f})")
@@ -62,14 +66,9 @@ def _parse_logs(items) -> dict:
 
 
 def _cmd_table(args) -> int:
-    from .pipeline import effort
+    from .api import tabulate
 
-    table = effort(_parse_logs(args.logs), args.csv)
-    if args.tex:
-        from .atomic import atomic_write_text
-        from .report import table_tex
-
-        atomic_write_text(args.tex, table_tex(table))
+    table = tabulate(_parse_logs(args.logs), csv=args.csv, tex=args.tex)
     print(table.to_string(index=False))
     return 0
 
@@ -90,7 +89,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("synthesize", help="synthesize a tube (stt-tube/1 JSON)", description="Synthesize a tube for the config's task.")
     p.add_argument("--config", required=True, help="YAML config (see config/config.yaml)")
-    p.add_argument("--method", required=True, choices=["proposed", "das"], help="proposed: the paper's NLP; das: the Das et al. Z3 baseline")
+    p.add_argument("--method", required=True, choices=methods.names(),
+                   help="a registered tube method (proposed: the paper's NLP; das: the Das et al. Z3 baseline)")
     p.add_argument("--out", required=True, help="tube JSON to write")
     p.set_defaults(func=_cmd_synthesize)
 
@@ -100,7 +100,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="certificate JSON to write")
     p.set_defaults(func=_cmd_verify)
 
-    p = sub.add_parser("simulate", help="track a tube with the PPC and write an MCAP log", description="Simulate the PPC on the omnidirectional robot.")
+    p = sub.add_parser("simulate", help="track a tube with the PPC and write an MCAP log", description="Simulate the PPC on the config's system model (system.model).")
     p.add_argument("--config", required=True)
     p.add_argument("--tube", required=True)
     p.add_argument("--out", required=True, help="MCAP log to write")

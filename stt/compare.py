@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 
 from .effort import effort_of
-from .mcaplog import read_log
+from .mcapread import read_log
 
 __all__ = ["Comparison", "compare_logs", "format_comparison", "flatten"]
 

@@ -5,8 +5,14 @@ Two layers, both run before any job starts:
 1. the JSON Schema ``stt/schemas/config.schema.yaml`` (also at
    ``workflow/schemas/config.schema.yaml`` for Snakemake): types, ranges, unknown keys,
    defaults;
-2. the semantic checks of the problem dataclasses (:mod:`stt.task`, the options of each
-   method, the simulation options), which know e.g. that ``y(0)`` must lie in ``S``.
+2. the semantic checks of building the :class:`~stt.scenario.Scenario` (the task, the
+   system model and its bounds, each method's options through the registry
+   :mod:`stt.methods`, the simulation options), which know e.g. that ``y(0)`` must lie in ``S``.
+
+The schema is the one source of defaults. The registry completes it: the names allowed
+in ``methods`` (and ``sweep.methods``) are the registered ones, and a registered method
+that brings its own section schema gets ``synthesis.<name>``. Nothing here imports a
+solver (docs/design.md section 7).
 
 Every message starts with the dotted key that is wrong (``controller.K[0]: ...``).
 """
@@ -14,6 +20,7 @@ Every message starts with the dotted key that is wrong (``controller.K[0]: ...``
 from __future__ import annotations
 
 import copy
+import functools
 import math
 from importlib import resources
 from pathlib import Path
@@ -22,16 +29,47 @@ from typing import Any, Mapping
 import jsonschema
 import yaml
 
-__all__ = ["ConfigError", "load_config", "validate_config", "schema", "key_path"]
+__all__ = ["ConfigError", "load_config", "validate_config", "schema", "key_path", "defaults"]
 
 
 class ConfigError(ValueError):
     """An invalid config; the message names the key and the file."""
 
 
+@functools.lru_cache(maxsize=1)
+def _schema_text() -> str:
+    return resources.files("stt").joinpath("schemas/config.schema.yaml").read_text()
+
+
+def _schema_file() -> dict:
+    return yaml.safe_load(_schema_text())
+
+
 def schema() -> dict:
-    text = resources.files("stt").joinpath("schemas/config.schema.yaml").read_text()
-    return yaml.safe_load(text)
+    """The config schema, completed by the method registry (the module docstring)."""
+    from . import methods
+
+    doc = _schema_file()
+    names = list(methods.names())
+    doc["properties"]["methods"]["items"]["enum"] = names
+    doc["properties"]["sweep"]["properties"]["methods"]["items"]["enum"] = names
+    synthesis = doc["properties"]["synthesis"]["properties"]
+    for name, section in methods.section_schemas().items():
+        synthesis.setdefault(name, copy.deepcopy(dict(section)))
+    return doc
+
+
+def defaults(key: str) -> dict:
+    """The schema's defaults of the config section at the dotted ``key`` (``synthesis.proposed``)."""
+    from .overrides import parse_key, schema_node
+
+    node = schema_node(parse_key(key))
+    if node is None:
+        raise ConfigError(f"{key}: not a section of the config schema")
+    instance: dict = {}
+    root = schema()
+    _Validator({**node, "definitions": root["definitions"]}).validate(instance)
+    return instance
 
 
 def key_path(parts) -> str:
@@ -107,35 +145,14 @@ def validate_config(config: Mapping[str, Any], *, source: str = "config") -> dic
 
 
 def _semantic_checks(cfg: dict) -> None:
-    # Imported here: the checks live with the dataclasses they build.
-    from .baseline import das_options_from_config
-    from .simulate import controller_from_config, simulation_options_from_config
-    from .synthesis import proposed_options_from_config
-    from .task import system_bounds_from_config, task_from_config
+    from .scenario import Scenario
 
-    task = task_from_config(cfg)
-    m = task.m
-    system_bounds_from_config(cfg, m)
-    controller_from_config(cfg, m)
-    proposed_options_from_config(cfg)
-    das = das_options_from_config(cfg)
-    if das.sample_dt > task.t_c:
-        raise ValueError(f"synthesis.das.sample_dt: {das.sample_dt} exceeds task.t_c = {task.t_c}")
-    if cfg["synthesis"]["proposed"]["sample_dt"] > task.t_c:
-        raise ValueError("synthesis.proposed.sample_dt: exceeds task.t_c")
-    sim = simulation_options_from_config(cfg, m)
-    y_init = sim.initial_state[:m]
-    if not task.start.contains_point(y_init):
-        raise ValueError(f"simulation.initial_state: the output {list(y_init)} is not inside task.start_set")
-    w_min = cfg["synthesis"]["proposed"]["w_min"]
-    if any(2 * w_min > hi - lo + 1e-9 for lo, hi in zip(task.target.lower, task.target.upper)):
-        raise ValueError(f"synthesis.proposed.w_min: a tube of half-width {w_min} cannot fit in task.target_set")
-    if any(2 * w_min > hi - lo + 1e-9 for lo, hi in zip(task.start.lower, task.start.upper)):
-        raise ValueError(f"synthesis.proposed.w_min: a tube of half-width {w_min} cannot fit in task.start_set")
+    Scenario.from_config(cfg)
 
 
 def load_config(path, *, overrides: Mapping[str, Any] | None = None) -> dict:
-    """Read a YAML config file, apply shallow ``overrides`` and validate it."""
+    """Read a YAML config file, apply ``overrides`` (``{dotted key: value}``,
+    :func:`stt.overrides.apply`) and validate it."""
     p = Path(path)
     try:
         raw = yaml.safe_load(p.read_text())
@@ -146,5 +163,10 @@ def load_config(path, *, overrides: Mapping[str, Any] | None = None) -> dict:
     if not isinstance(raw, dict):
         raise ConfigError(f"{p}: the config must be a mapping at the top level")
     if overrides:
-        raw.update(overrides)
+        from .overrides import apply
+
+        try:
+            raw = apply(raw, overrides)
+        except ValueError as exc:
+            raise ConfigError(f"{p}: {exc}") from None
     return validate_config(raw, source=str(p))

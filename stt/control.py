@@ -12,8 +12,8 @@ Sign: eq. ``control_scheme`` is printed as ``-K ln((1 - e) / (1 + e))`` with
 ``u > 0``). We implement the stabilizing sign that Das et al.'s code uses and read the
 printed sign as a typo (README "Ambiguities").
 
-``|e_i| >= 1`` means the output has left the tube; :meth:`PPController.control`
-reports it through :class:`TubeExit` instead of returning a NaN or Inf.
+``|e_i| >= 1`` means the output has left the tube; the simulator (:mod:`stt.simulator`)
+records it as an event instead of evaluating the law there.
 """
 
 from __future__ import annotations
@@ -23,26 +23,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["PPController", "TubeExit", "normalized_error", "transformed_error"]
+__all__ = ["PPController"]
 
 
-class TubeExit(Exception):
-    """The output reached the tube boundary (``|e| >= 1``) on ``axis`` at normalized error ``e``."""
-
-    def __init__(self, axis: int, e: float):
-        super().__init__(f"output left the tube on axis {axis} (e = {e:+.6f})")
-        self.axis = axis
-        self.e = e
-
-
-def normalized_error(y, center, width) -> np.ndarray:
-    """``e = (y - c) / w`` (eq. ``error_norm`` with ``phi_1 = w``)."""
-    return (np.asarray(y, dtype=float) - np.asarray(center, dtype=float)) / np.asarray(width, dtype=float)
-
-
-def transformed_error(e) -> np.ndarray:
-    """``eps = ln((1 + e) / (1 - e)) = 2 artanh(e)``, finite for ``|e| < 1``."""
-    return 2.0 * np.arctanh(np.asarray(e, dtype=float))
+def _elementwise(fn, a: np.ndarray) -> np.ndarray:
+    return np.fromiter(map(fn, a.ravel().tolist()), dtype=float, count=a.size).reshape(a.shape)
 
 
 @dataclass(frozen=True)
@@ -68,21 +53,22 @@ class PPController:
         object.__setattr__(self, "K", k)
         object.__setattr__(self, "u_max", u)
 
-    def control(self, y, center, width) -> tuple[np.ndarray, np.ndarray]:
-        """Return ``(u, e)``; raise :class:`TubeExit` when ``|e| >= 1`` on some axis."""
-        u, e = self.control_values(y, center, width)
-        return np.array(u), np.array(e)
+    def command(self, e) -> np.ndarray:
+        """``u`` for normalized errors ``e`` with ``|e| < 1`` (any shape ending in ``m``):
+        ``eps = ln((1 + e) / (1 - e))``, then ``-u_max (2/pi) arctan(K eps)`` or ``-K eps``."""
+        e = np.asarray(e, dtype=float)
+        # The C library's log and atan, not NumPy's SIMD loops, which differ from them by
+        # an ulp at times: the law is evaluated once per control period, so this costs
+        # little, and logs stay bit-identical across machines with other SIMD support.
+        eps = _elementwise(math.log, (1.0 + e) / (1.0 - e))
+        if self.saturated:
+            return (-np.array(self.u_max) * (2.0 / math.pi)) * _elementwise(math.atan, np.array(self.K) * eps)
+        return -np.array(self.K) * eps
 
-    def control_values(self, y, center, width) -> tuple[list[float], list[float]]:
-        """:meth:`control` on plain float sequences, for the simulator's loop: NumPy's
-        per-call overhead on 2-vectors costs more than the arithmetic."""
-        u, e = [], []
-        for i, (yi, ci, wi) in enumerate(zip(y, center, width)):
-            ei = (float(yi) - float(ci)) / float(wi)
-            if not abs(ei) < 1.0:
-                raise TubeExit(i, ei if math.isfinite(ei) else math.copysign(1e6, ei if not math.isnan(ei) else 1.0))
-            eps = math.log((1.0 + ei) / (1.0 - ei))
-            k = self.K[i]
-            u.append(-self.u_max[i] * (2.0 / math.pi) * math.atan(k * eps) if self.saturated else -k * eps)
-            e.append(ei)
-        return u, e
+    def control(self, y, center, width) -> tuple[np.ndarray, np.ndarray]:
+        """``(u, e)`` at one output ``y``; ``e = (y - c) / w`` (eq. ``error_norm``). Raises
+        ``ValueError`` when the output is outside the tube (``|e| >= 1``)."""
+        e = (np.asarray(y, dtype=float) - np.asarray(center, dtype=float)) / np.asarray(width, dtype=float)
+        if not np.all(np.abs(e) < 1.0):
+            raise ValueError(f"the output is outside the tube (e = {e.tolist()})")
+        return self.command(e), e

@@ -1,13 +1,20 @@
-"""The control-effort table of the paper's Section Comparison, computed from MCAP logs (pandas).
+"""The control-effort figures of the paper's Section Comparison: the one definition (NumPy).
 
-Per log and per input ``u_i`` (one row each):
+Per run and per input ``u_i`` (one row each), over the logged controller samples
+``t_0 = 0, t_1, ..., t_{N-1}`` (times as the MCAP log stores them, integer nanoseconds):
 
 * ``u_min``, ``u_max`` -- extremes of the logged command;
-* ``sum_sq`` -- ``sum_k u_i(t_k)^2`` over the logged controller samples, the paper's
-  ``sum ||u_i||^2`` (it scales with the number of samples, i.e. with the control period);
+* ``sum_sq`` -- ``sum_k u_i(t_k)^2``, the paper's ``sum ||u_i||^2`` (it scales with the
+  number of samples, i.e. with the control period);
 * ``int_sq_dt`` -- ``integral u_i^2 dt`` of the zero-order-held command,
-  ``sum_k u_i(t_k)^2 (t_{k+1} - t_k)``, which does not depend on the period;
-* ``status`` -- ``completed`` or ``tube_exit`` (then the numbers cover the run up to the exit).
+  ``sum_{k < N-1} u_i(t_k)^2 (t_{k+1} - t_k)``, which does not depend on the period;
+* ``status`` -- ``completed`` or ``tube_exit`` (then the numbers cover the run up to the exit);
+* ``samples`` -- ``N``.
+
+:func:`effort_rows` is the only place these are computed: the effort table, ``stt
+compare``, sweeps, the replay and the claim-robustness study all call it (on a
+:class:`~stt.records.SimulationLog` through :func:`effort_of`). The table is read from
+the MCAP files (:func:`effort_table`), never from a re-run.
 """
 
 from __future__ import annotations
@@ -15,31 +22,31 @@ from __future__ import annotations
 from typing import Mapping
 
 import numpy as np
-import pandas as pd
 
-from .mcaplog import read_log
+from .records import quantized_times
 
-__all__ = ["effort_rows", "effort_of", "effort_table", "EFFORT_COLUMNS"]
+__all__ = ["EFFORT_COLUMNS", "effort_rows", "effort_of", "peaks", "effort_table", "write_effort_csv"]
 
 EFFORT_COLUMNS = ["method", "input", "u_min", "u_max", "sum_sq", "int_sq_dt", "status", "samples"]
 
 
-def effort_rows(u: pd.DataFrame, *, method: str, status: str) -> list[dict]:
-    """Effort figures of one log's ``/control/u`` frame (columns ``t``, ``u1``, ``u2``, ...)."""
-    t = u["t"].to_numpy()
+def effort_rows(t, u, *, method: str, status: str) -> list[dict]:
+    """Effort figures of one run: sample times ``t`` (N,) in seconds and inputs ``u`` (N, m)."""
+    t = np.asarray(t, dtype=float)
+    u = np.asarray(u, dtype=float).reshape(t.size, -1)
     held = np.diff(t)
     rows = []
-    for col in sorted(c for c in u.columns if c.startswith("u") and c[1:].isdigit()):
-        v = u[col].to_numpy()
+    for i in range(u.shape[1]):
+        v = u[:, i]
         rows.append(
             {
                 "method": method,
-                "input": col,
+                "input": f"u{i + 1}",
                 "u_min": float(v.min()) if v.size else float("nan"),
                 "u_max": float(v.max()) if v.size else float("nan"),
                 "sum_sq": float(np.sum(v**2)),
                 "int_sq_dt": float(np.sum(v[:-1] ** 2 * held)) if v.size > 1 else 0.0,
-                "status": status,
+                "status": str(status),
                 "samples": int(v.size),
             }
         )
@@ -47,13 +54,22 @@ def effort_rows(u: pd.DataFrame, *, method: str, status: str) -> list[dict]:
 
 
 def effort_of(log, *, method: str) -> list[dict]:
-    """Effort rows of a :class:`~stt.simulate.SimulationLog` (its status included)."""
-    u = pd.DataFrame({"t": log.t, **{f"u{i + 1}": log.u[:, i] for i in range(log.u.shape[1])}})
-    return effort_rows(u, method=method, status=log.status)
+    """Effort rows of a :class:`~stt.records.SimulationLog` (its status included), with
+    its times quantized as its MCAP log stores them."""
+    return effort_rows(quantized_times(log.t), log.u, method=method, status=log.status)
 
 
-def effort_table(logs: Mapping[str, str]) -> pd.DataFrame:
-    """One row per (log, input) for the logs ``{method: path}``, in the given order."""
+def peaks(rows) -> list[float | None]:
+    """``max |u_i|`` per input of :func:`effort_rows` (``None`` for an empty run)."""
+    return [None if r["samples"] == 0 else max(abs(r["u_min"]), abs(r["u_max"])) for r in rows]
+
+
+def effort_table(logs: Mapping[str, str]):
+    """One row per (log, input) for the MCAP logs ``{method: path}``, in the given order."""
+    import pandas as pd
+
+    from .mcapread import read_log
+
     rows: list[dict] = []
     for method, path in logs.items():
         log, _ = read_log(path)  # one validated pass over the file
@@ -61,8 +77,8 @@ def effort_table(logs: Mapping[str, str]) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=EFFORT_COLUMNS)
 
 
-def write_effort_csv(table: pd.DataFrame, path) -> None:
-    """CSV with fixed float formatting, so equal numbers give byte-identical files."""
-    from .atomic import atomic_write_text
+def write_effort_csv(table, path) -> None:
+    """The effort table as CSV (:func:`stt.atomic.write_csv`: one float format, atomic)."""
+    from .atomic import write_csv
 
-    atomic_write_text(path, table.to_csv(index=False, float_format="%.9g", lineterminator="\n"))
+    write_csv(table, path)

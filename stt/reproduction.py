@@ -141,7 +141,10 @@ def _claimrobustness_section(variants: pd.DataFrame, summary: Mapping) -> list[s
 
 
 def _num(v, fmt="{:.3f}") -> str:
-    return "n/a" if v is None or pd.isna(v) else fmt.format(float(v))
+    if v is None or pd.isna(v):
+        return "n/a"
+    text = fmt.format(float(v))
+    return text[1:] if text.startswith("-") and not any(c in "123456789" for c in text) else text
 
 
 def robustness_section(summary: pd.DataFrame) -> list[str]:
@@ -176,8 +179,8 @@ def robustness_section(summary: pd.DataFrame) -> list[str]:
         margin = float(g[[c for c in g.columns if c.startswith("margin_y")]].astype(float).min().min())
         verdict = "no tube exit" if exits == 0 else f"**{exits} tube exits**"
         note = "; the condition holds and the output still leaves the tube" if exits and margin >= -1e-6 else ""
-        lines.append(f"- {variant}, alpha mode `{mode}` (condition met with margin {margin:.3f}; "
-                     f"with alpha = g_low: {float(g['margin_conservative'].iloc[0]):.3f}): "
+        lines.append(f"- {variant}, alpha mode `{mode}` (condition met with margin {_num(margin)}; "
+                     f"with alpha = g_low: {_num(g['margin_conservative'].iloc[0])}): "
                      f"{verdict} in {total} runs, max|u|/u_max = {float(g['worst_u_ratio'].max()):.3f}{note}.")
     infeasible = summary[summary["synthesis"] != "ok"][["variant", "alpha_mode", "synthesis"]].drop_duplicates()
     for r in infeasible.itertuples(index=False):

@@ -13,7 +13,7 @@ simulate exactly that: the proposed tube, synthesized with ``alpha_mode`` ``pape
 (``g_up + g_low``) and ``conservative`` (``g_low``), tracked by the saturated
 controller under
 
-* ``random``: seeded, bounded, piecewise-constant disturbances (``stt.dynamics``,
+* ``random``: seeded, bounded, piecewise-constant disturbances (:mod:`stt.disturbance`,
   ``Disturbance("random", bound=d_up, seed=seed + i, hold_s=h)``), ``n`` runs for
   each hold time ``h`` in :data:`HOLD_TIMES_S`;
 * ``outward``: the worst case that pushes every output away from the tube centre at
@@ -39,13 +39,10 @@ The actuator margin of each tube is evaluated with the tube's *true*
 rigorous hull bound from :mod:`stt.bernstein` on 256 subintervals, which gives
 ``margin_lower_bound``.
 
-Batched simulator: :func:`simulate_batch` runs many disturbances on one tube at once,
-vectorized over runs with NumPy, with the scheme of :func:`stt.simulate.simulate`
-(RK4 at ``dt``, zero-order hold at ``control_period``, exit check after every RK4
-step, outward disturbance evaluated at each stage). One ``simulate`` call of the paper
-scenario takes ~0.05 s, and the study runs ~600 disturbances per tube and up to 8 tubes,
-so the loop of ``simulate`` calls would take minutes; the batch takes ~1.5 s per tube.
-It reproduces ``simulate`` bit for bit in our measurements (tested to 1e-9).
+Simulation: :func:`stt.simulator.simulate_batch`, the one simulator, vectorized over the
+runs of a Monte Carlo (RK4 at ``dt``, zero-order hold at ``control_period``, exit check
+after every RK4 step, outward disturbance evaluated at each stage), on the scenario's
+system model.
 
 Variants (:data:`VARIANTS`): besides the config's task, the same study on a *fast*
 task (``t_c = 4 s``) and on a *weak actuator* (``u_max = 0.6``), chosen before any
@@ -68,9 +65,7 @@ drives the synthesized tube onto the constraint, i.e. to margin 0.
 
 from __future__ import annotations
 
-import copy
 import math
-from dataclasses import dataclass, replace
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -78,21 +73,17 @@ import pandas as pd
 
 from . import bernstein
 from .control import PPController
-from .dynamics import Disturbance, OmnidirectionalRobot
-from .simulate import SimulationOptions
+from .disturbance import Disturbance
+from .simulator import SimulationOptions, simulate_batch
 
 __all__ = [
     "HOLD_TIMES_S",
     "hold_times",
     "VARIANTS",
-    "BatchResult",
-    "simulate_batch",
     "monte_carlo",
     "tube_margins",
     "summarize",
     "run_study",
-    "study",
-    "write_table",
 ]
 
 HOLD_TIMES_S: tuple[float, ...] = (0.1, 1.0)
@@ -104,211 +95,6 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "weak u_max=0.6": {"controller.u_max": [0.6, 0.6]},
     "tight t_c=5.5": {"task.t_c": 5.5},
 }
-
-_E_CLIP = 1e6  # |e| reported for a non-finite error (as stt.simulate does)
-
-
-# --------------------------------------------------------------------------- batched simulator
-
-
-@dataclass
-class BatchResult:
-    """What :func:`simulate_batch` measured, one entry per run (arrays of length ``n_runs``).
-
-    ``exit_t``/``exit_axis``/``exit_e`` are NaN/-1/NaN for runs that completed;
-    ``max_abs_e_samples`` is NaN for a run that left the tube before its first sample.
-    """
-
-    completed: np.ndarray  # (R,) bool
-    exit_t: np.ndarray  # (R,)
-    exit_axis: np.ndarray  # (R,) int, -1 if none
-    exit_e: np.ndarray  # (R,)
-    max_abs_e_samples: np.ndarray  # (R, m) at the controller samples (the log's e)
-    max_abs_e_steps: np.ndarray  # (R,) over every RK4 step and axis, incl. the exit step
-    max_abs_u: np.ndarray  # (R, m) at the controller samples (the log's u)
-    n_samples: np.ndarray  # (R,) logged controller samples
-    final_x: np.ndarray  # (R, n) state at the end (t_c, or the exit)
-
-
-def _disturbance_tables(disturbances: Sequence[Disturbance], grid: np.ndarray, m: int):
-    """Per run: a padded table of values and, per distinct index pattern, the table row
-    used at each grid time (the same lookup as ``Disturbance.on_grid``)."""
-    tables, row_keys, patterns = [], [], {}
-    for dist in disturbances:
-        if dist.m != m:
-            raise ValueError(f"disturbance has m = {dist.m}, the system has {m} outputs")
-        if dist.model == "random":
-            table = dist.random_table(float(grid[-1]))
-            key = ("random", dist.hold_s, len(table))
-            if key not in patterns:
-                patterns[key] = np.minimum((grid / dist.hold_s).astype(int), len(table) - 1)
-        elif dist.model in ("none", "constant", "outward"):
-            table = dist.on_grid(np.zeros(1)) if dist.model != "outward" else np.zeros((1, m))
-            key = ("const",)
-            if key not in patterns:
-                patterns[key] = np.zeros(grid.size, dtype=int)
-        elif dist.model == "sinusoid":
-            table = dist.on_grid(grid)
-            key = ("grid",)
-            if key not in patterns:
-                patterns[key] = np.arange(grid.size)
-        else:  # pragma: no cover - Disturbance validates its model
-            raise ValueError(f"unsupported disturbance model {dist.model!r}")
-        tables.append(table)
-        row_keys.append(key)
-    keys = list(patterns)
-    length = max(len(t) for t in tables)
-    T = np.zeros((len(tables), length, m))
-    for r, t in enumerate(tables):
-        T[r, : len(t)] = t
-    idx = np.stack([patterns[k] for k in keys])  # (P, n_grid)
-    run_pattern = np.array([keys.index(k) for k in row_keys], dtype=int)
-    return T, idx, run_pattern
-
-
-def _stage_disturbance(d, xs, center, out_rows, b_out, m):
-    """``d`` at one RK4 stage; the ``outward`` rows push +-d_up away from the centre at the
-    stage's own state (``stt.simulate``: ``b if x_j >= c_j else -b``)."""
-    if out_rows.size:
-        d = d.copy()
-        d[out_rows] = np.where(xs[out_rows, :m] >= center, b_out, -b_out)
-    return d
-
-
-def simulate_batch(tube, controller: PPController, options: SimulationOptions, disturbances: Sequence[Disturbance], *,
-                   system=None) -> BatchResult:
-    """Run :func:`stt.simulate.simulate` for every disturbance at once (``options.disturbance``
-    is ignored; run ``r`` uses ``disturbances[r]``), vectorized over runs.
-
-    Same scheme as ``simulate``: the PPC samples the output every ``control_period`` and
-    holds its command (ZOH); the plant is integrated with RK4 at ``dt``; a run stops at
-    ``t_c`` or when ``|e_i| >= 1`` after an RK4 step (or at a controller sample), which is
-    recorded as its exit. Only the omnidirectional robot is implemented here.
-    """
-    system = system or OmnidirectionalRobot()
-    if not isinstance(system, OmnidirectionalRobot):
-        raise ValueError("simulate_batch implements the omnidirectional robot only; use stt.simulate.simulate")
-    m, n = system.n_output, system.n_state
-    R = len(disturbances)
-    if R == 0:
-        raise ValueError("simulate_batch: no disturbances given")
-    x0 = np.array(options.initial_state, dtype=float)
-    if x0.size != n:
-        raise ValueError(f"simulation.initial_state: needs {n} values for this system, got {x0.size}")
-    n_ctrl = int(math.floor(tube.t_c / options.control_period + 1e-9))
-    h, sub = options.dt, options.substeps
-    half = h / 2.0
-    n_steps = n_ctrl * sub
-    grid = np.arange(2 * n_steps + 1) * (h / 2.0)
-    centers, widths = tube.center(grid).T.copy(), tube.width(grid).T.copy()  # (G, m)
-    T, idx, run_pattern = _disturbance_tables(disturbances, grid, m)
-    outward_all = np.array([d.model == "outward" for d in disturbances])
-    bound_all = np.array([d.bound if d.model == "outward" else (0.0,) * m for d in disturbances], dtype=float)
-    K = np.array(controller.K)
-    u_max = np.array(controller.u_max)
-    gain = -u_max * (2.0 / math.pi)  # evaluated as in PPController: (-u_max * (2/pi)) * atan(K eps)
-
-    completed = np.zeros(R, dtype=bool)
-    exit_t = np.full(R, np.nan)
-    exit_axis = np.full(R, -1, dtype=int)
-    exit_e = np.full(R, np.nan)
-    max_e = np.full((R, m), -np.inf)
-    max_e_step = np.zeros(R)
-    max_u = np.full((R, m), -np.inf)
-    n_samples = np.zeros(R, dtype=int)
-    final_x = np.tile(x0, (R, 1))
-
-    # Working set: the runs still inside the tube.
-    ids = np.arange(R)
-    x = np.tile(x0, (R, 1))
-    T_a, pat_a, out_a, b_a = T, run_pattern, outward_all, bound_all
-    rows = np.arange(R)
-
-    def clip_e(e):
-        e = np.where(np.isnan(e), _E_CLIP, e)
-        return np.clip(e, -_E_CLIP, _E_CLIP)
-
-    def retire(mask, t, e_rows, x_rows):
-        """Record exits of the working-set rows in ``mask`` and drop them; returns the rows kept."""
-        nonlocal ids, T_a, pat_a, out_a, b_a, rows
-        bad_axis = ~(np.abs(e_rows[mask]) < 1.0)
-        axis = np.argmax(bad_axis, axis=1)  # first axis that left, as simulate reports
-        gone = ids[mask]
-        exit_t[gone] = t
-        exit_axis[gone] = axis
-        exit_e[gone] = clip_e(e_rows[mask][np.arange(axis.size), axis])
-        final_x[gone] = x_rows[mask]
-        keep = ~mask
-        ids, T_a, pat_a, out_a, b_a = ids[keep], T_a[keep], pat_a[keep], out_a[keep], b_a[keep]
-        rows = np.arange(ids.size)
-        return keep
-
-    def derivative(xs, u0, u1, d):
-        c, s = np.cos(xs[:, 2]), np.sin(xs[:, 2])
-        out = np.empty_like(xs)
-        out[:, 0] = c * u0 - s * u1 + d[:, 0]
-        out[:, 1] = s * u0 + c * u1 + d[:, 1]
-        out[:, 2] = 0.0  # d_3 = 0 (the disturbance acts on the outputs), u_3 = 0
-        return out
-
-    for k in range(n_ctrl + 1):
-        if ids.size == 0:
-            break
-        i0 = 2 * k * sub
-        t_k = k * options.control_period
-        e = (x[:, :m] - centers[i0]) / widths[i0]
-        bad = ~np.all(np.abs(e) < 1.0, axis=1)
-        if bad.any():
-            keep = retire(bad, t_k, e, x)
-            x, e = x[keep], e[keep]
-            if ids.size == 0:
-                break
-        if controller.saturated:
-            u = gain * np.arctan(K * np.log((1.0 + e) / (1.0 - e)))
-        else:
-            u = -K * np.log((1.0 + e) / (1.0 - e))
-        max_e[ids] = np.maximum(max_e[ids], np.abs(e))
-        max_u[ids] = np.maximum(max_u[ids], np.abs(u))
-        n_samples[ids] += 1
-        if k == n_ctrl:
-            break
-        u0, u1 = u[:, 0].copy(), u[:, 1].copy()
-        # The disturbance over this control period for the working set: (A, 2 sub + 1, m).
-        D = T_a[rows[:, None], idx[:, i0: i0 + 2 * sub + 1][pat_a]]
-        out_rows = np.flatnonzero(out_a)
-        b_out = b_a[out_rows]
-
-        for s in range(sub):
-            j = 2 * s
-            k1 = derivative(x, u0, u1, _stage_disturbance(D[:, j], x, centers[i0 + j], out_rows, b_out, m))
-            x2 = x + half * k1
-            k2 = derivative(x2, u0, u1, _stage_disturbance(D[:, j + 1], x2, centers[i0 + j + 1], out_rows, b_out, m))
-            x3 = x + half * k2
-            k3 = derivative(x3, u0, u1, _stage_disturbance(D[:, j + 1], x3, centers[i0 + j + 1], out_rows, b_out, m))
-            x4 = x + h * k3
-            k4 = derivative(x4, u0, u1, _stage_disturbance(D[:, j + 2], x4, centers[i0 + j + 2], out_rows, b_out, m))
-            x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-            gi = i0 + j + 2
-            e_s = (x[:, :m] - centers[gi]) / widths[gi]
-            abs_e = np.abs(e_s)
-            max_e_step[ids] = np.maximum(max_e_step[ids], np.where(abs_e < _E_CLIP, abs_e, _E_CLIP).max(axis=1))
-            bad = ~np.all(abs_e < 1.0, axis=1)
-            if bad.any():
-                keep = retire(bad, gi * half, e_s, x)
-                x, u0, u1, D = x[keep], u0[keep], u1[keep], D[keep]
-                out_rows = np.flatnonzero(out_a)
-                b_out = b_a[out_rows]
-                if ids.size == 0:
-                    break
-        if ids.size == 0:
-            break
-    completed[ids] = True
-    final_x[ids] = x
-    max_e[n_samples == 0] = np.nan
-    max_u[n_samples == 0] = np.nan
-    np.minimum(max_e_step, _E_CLIP, out=max_e_step)
-    return BatchResult(completed, exit_t, exit_axis, exit_e, max_e, max_e_step, max_u, n_samples, final_x)
-
 
 # --------------------------------------------------------------------------- Monte Carlo
 
@@ -345,12 +131,12 @@ def _disturbance_set(d_up, *, n: int, seed: int, holds, m: int, outward: bool, c
 
 
 def monte_carlo(tube, controller: PPController, options: SimulationOptions, *, d_up, n: int, seed: int,
-                hold_s=None, outward: bool = True, corners: bool = True) -> pd.DataFrame:
+                hold_s=None, outward: bool = True, corners: bool = True, system=None) -> pd.DataFrame:
     """``n`` seeded random disturbances per hold time (``seed + i``, ``|d_i| <= d_up,i``),
     the ``outward`` worst case and the four constant corners, tracked by ``controller``.
     ``hold_s``: one hold time or several (default :func:`hold_times`).
 
-    Runs :func:`simulate_batch` (the same scheme as :func:`stt.simulate.simulate`).
+    Runs :func:`stt.simulator.simulate_batch` on ``system`` (default: the omnidirectional robot).
     One row per run: ``kind``, ``hold_s``, ``seed``, ``corner``, ``status``
     (``completed`` | ``tube_exit``), ``exit_t``, ``exit_output``, ``exit_e`` (missing
     when completed), ``max_abs_e`` (every RK4 step, both axes), ``max_abs_e_y<i>`` and
@@ -363,7 +149,7 @@ def monte_carlo(tube, controller: PPController, options: SimulationOptions, *, d
     if d_up.size != m or np.any(d_up < 0) or not np.all(np.isfinite(d_up)):
         raise ValueError(f"system.d_up: need {m} finite values >= 0, got {d_up.tolist()}")
     runs = _disturbance_set(d_up, n=n, seed=int(seed), holds=hold_times(options, hold_s), m=m, outward=outward, corners=corners)
-    res = simulate_batch(tube, controller, options, [r[0] for r in runs])
+    res = simulate_batch(tube, controller, options, [r[0] for r in runs], system=system)
     u_max = np.array(controller.u_max)
     data: dict[str, Any] = {
         "kind": [r[1] for r in runs],
@@ -427,25 +213,12 @@ def tube_margins(tube, *, u_max, alpha, beta, g_low) -> dict[str, np.ndarray]:
 # --------------------------------------------------------------------------- the study
 
 
-def _apply_overrides(cfg: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict:
-    out = copy.deepcopy(dict(cfg))
-    for dotted, value in overrides.items():
-        *path, last = dotted.split(".")
-        node = out
-        for p in path:
-            node = node[p]
-        node[last] = copy.deepcopy(value)
-    return out
-
-
 def _robustness_settings(cfg: Mapping[str, Any]) -> dict:
-    r = dict(cfg.get("robustness") or {})
-    return {
-        "n": int(r.get("n_monte_carlo", 200)),
-        "seed": int(r.get("seed", 0)),
-        "alpha_modes": tuple(r.get("alpha_modes", ("paper", "conservative"))),
-        "hold_s": r.get("hold_s"),
-    }
+    """The validated ``robustness`` section (defaults: the schema's)."""
+    r = cfg.get("robustness")
+    if not isinstance(r, Mapping) or not {"n_monte_carlo", "seed", "alpha_modes"} <= set(r):
+        raise ValueError("robustness: the section (n_monte_carlo, seed, alpha_modes) is missing")
+    return {"n": int(r["n_monte_carlo"]), "seed": int(r["seed"]), "alpha_modes": tuple(r["alpha_modes"])}
 
 
 _KIND_ORDER = {"random": 0, "outward": 1, "constant": 2}
@@ -482,49 +255,50 @@ def _sort(df: pd.DataFrame) -> pd.DataFrame:
     return df.loc[idx].reset_index(drop=True)
 
 
-def run_study(cfg: Mapping[str, Any], *, alpha_modes: Sequence[str] | None = None,
+def run_study(scenario, *, alpha_modes: Sequence[str] | None = None,
               variants: Mapping[str, Mapping[str, Any]] | None = None, n: int | None = None, seed: int | None = None,
               hold_s=None) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """The robustness study: ``(summary, runs)``.
+    """The robustness study of a :class:`~stt.scenario.Scenario`: ``(summary, runs)``.
 
-    Reads ``task``, ``system``, ``controller``, ``synthesis.proposed``, ``simulation``
-    (step, control period, initial state; its disturbance is replaced) and
-    ``robustness`` (``n_monte_carlo``, ``seed``, ``alpha_modes`` and, if the schema allows
-    it, ``hold_s``; keyword arguments win). ``variants`` defaults to :data:`VARIANTS`.
-    For each variant and alpha mode: synthesize the proposed tube with that mode, run
-    :func:`monte_carlo` with the saturated controller and ``d_up`` of ``system``.
+    Reads the scenario's task, system (model and bounds), controller, ``synthesis.proposed``,
+    simulation (step, control period, initial state; its disturbance is replaced) and
+    ``robustness`` (``n_monte_carlo``, ``seed``, ``alpha_modes``; keyword arguments win;
+    ``hold_s`` only as an argument, default :func:`hold_times`). ``variants`` (``{name:
+    {dotted key: value}}``, :mod:`stt.overrides`) defaults to :data:`VARIANTS`.
+    For each variant and alpha mode: synthesize the proposed tube with that mode (through
+    the method registry), run :func:`monte_carlo` with the saturated controller and
+    ``d_up`` of ``system``.
     """
+    from . import methods
     from .errors import SynthesisError
-    from .simulate import controller_from_config, simulation_options_from_config
-    from .synthesis import proposed_options_from_config, synthesize_proposed
-    from .task import system_bounds_from_config, task_from_config
+    from .overrides import apply
+    from .scenario import Scenario
 
-    settings = _robustness_settings(cfg)
+    settings = _robustness_settings(scenario.config)
     alpha_modes = tuple(alpha_modes if alpha_modes is not None else settings["alpha_modes"])
     variants = dict(VARIANTS if variants is None else variants)
     n = settings["n"] if n is None else n
     seed = settings["seed"] if seed is None else seed
-    hold_s = settings["hold_s"] if hold_s is None else hold_s
+    proposed = methods.get("proposed")
 
     summaries, all_runs = [], []
     for variant, overrides in variants.items():
-        cfg_v = _apply_overrides(cfg, overrides)
-        task = task_from_config(cfg_v)
-        bounds = system_bounds_from_config(cfg_v, task.m)
-        controller = controller_from_config(cfg_v, task.m, saturated=True)
-        sim = simulation_options_from_config(cfg_v, task.m)
+        base = apply(scenario.config, overrides)
+        variant_scenario = Scenario.from_config(base)
+        task, bounds = variant_scenario.task, variant_scenario.require("bounds")
+        controller = variant_scenario.controller_for(saturated=True)
+        sim = variant_scenario.require("simulation")
         u_max = np.array(controller.u_max)
-        base_options = proposed_options_from_config(cfg_v)
         for mode in alpha_modes:
             alpha, beta = bounds.alpha(mode), bounds.beta()
-            options = replace(base_options, alpha_mode=mode)
+            mode_scenario = Scenario.from_config(apply(base, {"synthesis.proposed.alpha_mode": mode}))
             tube_cols: dict[str, Any] = {"t_c": task.t_c}
             for i in range(task.m):
                 tube_cols[f"u_max_u{i + 1}"] = u_max[i]
                 tube_cols[f"alpha_y{i + 1}"] = alpha[i]
                 tube_cols[f"beta_y{i + 1}"] = beta[i]
             try:
-                result = synthesize_proposed(task, bounds, options, u_max=u_max)
+                result = proposed.synthesize(mode_scenario)
             except SynthesisError as exc:
                 synthesis = f"infeasible ({exc.status})"
                 rows = _disturbance_set(bounds.d_up, n=n, seed=seed, holds=hold_times(sim, hold_s), m=task.m,
@@ -546,7 +320,8 @@ def run_study(cfg: Mapping[str, Any], *, alpha_modes: Sequence[str] | None = Non
                     tube_cols[f"{col}_y{i + 1}"] = margins[col][i]
             tube_cols["margin_lower_bound"] = float(margins["margin_lower_bound"].min())
             tube_cols["margin_conservative"] = float(margins["margin_conservative"].min())
-            runs = monte_carlo(result.tube, controller, sim, d_up=bounds.d_up, n=n, seed=seed, hold_s=hold_s)
+            runs = monte_carlo(result.tube, controller, sim, d_up=bounds.d_up, n=n, seed=seed, hold_s=hold_s,
+                               system=variant_scenario.require("system"))
             runs.insert(0, "alpha_mode", mode)
             runs.insert(0, "variant", variant)
             all_runs.append(runs)
@@ -561,22 +336,3 @@ def run_study(cfg: Mapping[str, Any], *, alpha_modes: Sequence[str] | None = Non
             summary[col] = summary[col].astype("Float64")
     runs = pd.concat(all_runs, ignore_index=True) if all_runs else pd.DataFrame()
     return _sort(summary), (_sort(runs) if len(runs) else runs)
-
-
-def study(cfg: Mapping[str, Any], *, alpha_modes: Sequence[str] | None = None, **kwargs) -> pd.DataFrame:
-    """The summary table of :func:`run_study`: one row per (variant, alpha mode, disturbance kind, hold time)."""
-    return run_study(cfg, alpha_modes=alpha_modes, **kwargs)[0]
-
-
-def write_table(df: pd.DataFrame, path) -> None:
-    """Deterministic CSV (fixed ``%.6f``, sorted rows, missing values as empty cells), written atomically."""
-    from .atomic import atomic_write_text
-
-    out = df.copy()
-    for col in out.columns:
-        if pd.api.types.is_float_dtype(out[col]):
-            out[col] = out[col].round(6) + 0.0  # no "-0.000000"
-    atomic_write_text(path, out.to_csv(index=False, float_format="%.6f", na_rep="", lineterminator="\n"))
-
-
-# --------------------------------------------------------------------------- report section

@@ -43,12 +43,12 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field, replace
-from typing import Any, Mapping
 
 import casadi as ca
 import numpy as np
 
 from .errors import SynthesisError
+from .options import ProposedOptions
 from .task import SystemBounds, Task, as_axis_vector
 from .tube import BernsteinTube
 
@@ -56,58 +56,10 @@ __all__ = [
     "ProposedOptions",
     "ProposedSynthesizer",
     "SynthesisResult",
-    "proposed_options_from_config",
     "synthesize_proposed",
 ]
 
 _SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
-
-
-@dataclass(frozen=True)
-class ProposedOptions:
-    """Synthesis options of eq. ``stts_opt`` (``synthesis.proposed`` in the config)."""
-
-    degree: int = 7
-    w_min: float = 0.4
-    delta: float = 0.01
-    k: float = 20.0
-    d_safe: float = 0.1
-    sample_dt: float = 0.05
-    alpha_mode: str = "paper"
-    max_iter: int = 3000
-    tol: float = 1e-8
-    feasibility_tol: float = 1e-6
-
-    def __post_init__(self):
-        where = "synthesis.proposed"
-        if not (isinstance(self.degree, int) and not isinstance(self.degree, bool) and self.degree >= 1):
-            raise ValueError(f"{where}.degree: must be an integer >= 1, got {self.degree!r}")
-        for name in ("w_min", "delta", "k", "sample_dt", "tol"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ValueError(f"{where}.{name}: must be a positive number, got {v!r}")
-        if not (isinstance(self.d_safe, (int, float)) and math.isfinite(self.d_safe) and self.d_safe >= 0):
-            raise ValueError(f"{where}.d_safe: must be a number >= 0, got {self.d_safe!r}")
-        if self.alpha_mode not in ("paper", "conservative"):
-            raise ValueError(f"{where}.alpha_mode: expected 'paper' or 'conservative', got {self.alpha_mode!r}")
-        if not (isinstance(self.max_iter, int) and self.max_iter >= 1):
-            raise ValueError(f"{where}.max_iter: must be an integer >= 1, got {self.max_iter!r}")
-
-
-def proposed_options_from_config(config: Mapping[str, Any]) -> ProposedOptions:
-    """Read ``synthesis.proposed`` (with its ``ipopt`` sub-section) into :class:`ProposedOptions`."""
-    p = dict(((config.get("synthesis") or {}).get("proposed")) or {})
-    ipopt = p.pop("ipopt", None) or {}
-    known = {"degree", "w_min", "delta", "k", "d_safe", "sample_dt", "alpha_mode"}
-    unknown = sorted(set(p) - known)
-    if unknown:
-        raise ValueError(f"synthesis.proposed.{unknown[0]}: unknown option")
-    kwargs = {key: p[key] for key in known if key in p}
-    if "max_iter" in ipopt:
-        kwargs["max_iter"] = ipopt["max_iter"]
-    if "tol" in ipopt:
-        kwargs["tol"] = ipopt["tol"]
-    return ProposedOptions(**kwargs)
 
 
 @dataclass(frozen=True)

@@ -9,20 +9,19 @@ import numpy as np
 import pytest
 
 from stt.baseline import (
-    DasOptions,
-    das_options_from_config,
     sample_times,
     sampled_violations,
     synthesize_das,
 )
 from stt.errors import SynthesisError, SynthesisTimeout
+from stt.options import DasOptions
 from stt.task import task_from_config
 from stt.tube import load_tube, save_tube
 
 
 @pytest.fixture(scope="module")
 def options(config) -> DasOptions:
-    return das_options_from_config(config)
+    return DasOptions.from_section(config["synthesis"]["das"])
 
 
 @pytest.fixture(scope="module")
@@ -135,7 +134,7 @@ def test_sample_times_end_at_t_c():
     ],
 )
 def test_invalid_options_name_the_field(changes, field):
-    kwargs = {"degree": 5, "sample_dt": 0.5, "eta_min": 0.4, "eta_max": 0.8} | changes
+    kwargs = {"degree": 5, "sample_dt": 0.5, "eta_min": 0.4, "eta_max": 0.8, "seed": 0, "timeout_s": 120} | changes
     with pytest.raises(ValueError, match=rf"^synthesis\.das\.{field}:"):
         DasOptions(**kwargs)
 
@@ -144,9 +143,9 @@ def test_options_from_config_names_missing_fields(config):
     broken = copy.deepcopy(config)
     del broken["synthesis"]["das"]["eta_max"]
     with pytest.raises(ValueError, match=r"^synthesis\.das\.eta_max: required field is missing"):
-        das_options_from_config(broken)
-    with pytest.raises(ValueError, match=r"^synthesis\.das: required field is missing"):
-        das_options_from_config({"synthesis": {}})
+        DasOptions.from_section(broken["synthesis"]["das"])
+    with pytest.raises(ValueError, match=r"^synthesis\.das: expected a mapping"):
+        DasOptions.from_section(None)
 
 
 def test_options_from_config_reads_the_paper_values(options):

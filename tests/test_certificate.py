@@ -116,9 +116,10 @@ def test_start_and_target_touch_exactly_and_feasibility_tol(published, task, bou
 
 @pytest.fixture(scope="module")
 def synthesized(config, task, bounds):
-    from stt.synthesis import proposed_options_from_config, synthesize_proposed
+    from stt.options import ProposedOptions
+    from stt.synthesis import synthesize_proposed
 
-    options = proposed_options_from_config(config)
+    options = ProposedOptions.from_section(config["synthesis"]["proposed"])
     result = synthesize_proposed(task, bounds, options, u_max=[1.0, 1.0])
     return result, options
 

@@ -6,24 +6,24 @@ import json
 
 import pytest
 
+import stt
 from stt.cli import main
 from stt.compare import compare_logs, format_comparison
 from stt.effort import effort_table
 from stt.errors import LogError
-from stt.pipeline import simulate_to_log, synthesize
 
 
 @pytest.fixture(scope="module")
 def logs(config, tmp_path_factory):
     out = tmp_path_factory.mktemp("compare")
-    synthesize(config, "proposed", out / "proposed.json")
-    synthesize(config, "das", out / "das.json")
+    stt.synthesize(stt.Scenario.from_config(config), method="proposed", out=out / "proposed.json")
+    stt.synthesize(stt.Scenario.from_config(config), method="das", out=out / "das.json")
     paths = {}
     for method in ("proposed", "das"):
-        simulate_to_log(config, out / f"{method}.json", out / f"{method}.mcap", method=method)
+        stt.simulate(stt.Scenario.from_config(config), out / f"{method}.json", out=out / f"{method}.mcap", method=method)
         paths[method] = out / f"{method}.mcap"
     weak = {**config, "controller": {**config["controller"], "K": [0.05, 0.05]}}
-    simulate_to_log(weak, out / "proposed.json", out / "weak.mcap", method="proposed")
+    stt.simulate(stt.Scenario.from_config(weak), out / "proposed.json", out=out / "weak.mcap", method="proposed")
     paths["weak"] = out / "weak.mcap"
     return paths
 
@@ -63,8 +63,8 @@ def test_formats(logs, capsys):
 
 def test_logs_of_different_tasks_compare_with_a_warning(logs, config, tmp_path):
     moved = {**config, "task": {**config["task"], "t_c": 8.0}}
-    synthesize(moved, "proposed", tmp_path / "slow.json")
-    simulate_to_log(moved, tmp_path / "slow.json", tmp_path / "slow.mcap", method="proposed")
+    stt.synthesize(stt.Scenario.from_config(moved), method="proposed", out=tmp_path / "slow.json")
+    stt.simulate(stt.Scenario.from_config(moved), tmp_path / "slow.json", out=tmp_path / "slow.mcap", method="proposed")
     result = compare_logs([logs["proposed"], tmp_path / "slow.mcap"])
     assert any("different task" in w for w in result.warnings)
 

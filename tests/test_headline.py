@@ -19,8 +19,8 @@ from pathlib import Path
 
 import pytest
 
+import stt
 from stt.config import load_config
-from stt.pipeline import effort, simulate_to_log, synthesize
 from stt.reproduction import REDUCTION_EACH_MIN, REDUCTION_TOTAL_MIN
 
 REPO = Path(__file__).resolve().parents[1]
@@ -32,10 +32,10 @@ def table(tmp_path_factory):
     out = tmp_path_factory.mktemp("headline")
     logs = {}
     for method in ("proposed", "das"):
-        synthesize(cfg, method, out / f"{method}.json")
-        simulate_to_log(cfg, out / f"{method}.json", out / f"{method}.mcap", method=method)
+        stt.synthesize(stt.Scenario.from_config(cfg), method=method, out=out / f"{method}.json")
+        stt.simulate(stt.Scenario.from_config(cfg), out / f"{method}.json", out=out / f"{method}.mcap", method=method)
         logs[method] = out / f"{method}.mcap"
-    frame = effort(logs, out / "effort.csv").set_index(["method", "input"])
+    frame = stt.tabulate(logs, csv=out / "effort.csv").set_index(["method", "input"])
     print("\n" + frame.to_string())
     return frame, cfg["controller"]["u_max"]
 

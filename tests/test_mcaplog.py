@@ -16,7 +16,8 @@ from paper_data import PUBLISHED_C
 from stt import mcaplog
 from stt.control import PPController
 from stt.errors import LogError
-from stt.simulate import SimulationLog, SimulationOptions, simulate
+from stt.records import SimulationLog
+from stt.simulator import SimulationOptions, simulate
 from stt.task import Polytope, Task
 from stt.tube import BernsteinTube
 

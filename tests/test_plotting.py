@@ -19,7 +19,7 @@ from paper_data import PUBLISHED_C
 from stt.control import PPController
 from stt.plotting import fig1, fig2, sweep_plot
 from stt.report import TABLE_ROWS, parse_table_tex, table_tex
-from stt.simulate import SimulationOptions, simulate
+from stt.simulator import SimulationOptions, simulate
 from stt.task import Box, Polytope
 from stt.tube import BernsteinTube, MonomialBoundsTube
 

@@ -9,16 +9,16 @@ margin.
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from stt.control import PPController
-from stt.dynamics import Disturbance
+from stt.disturbance import Disturbance
 from stt.replay import (
     CELLS,
-    fast_effort,
     load_published,
     objective,
     options_from_settings,
@@ -26,9 +26,11 @@ from stt.replay import (
     published_tube,
     replay,
     residual_table,
-    search,
 )
-from stt.simulate import SimulationOptions, simulate
+from stt.simulator import SimulationOptions, simulate
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+from replay_model import fast_effort, search  # noqa: E402  (the search lives with the benchmarks)
 
 PUBLISHED = Path(__file__).resolve().parents[1] / "reference" / "paper_published.json"
 
@@ -112,7 +114,7 @@ def test_replay_reproduces_the_table_within_the_measured_residual(best_table):
 
 def test_replay_of_plain_defaults_is_worse(doc, best_table):
     # No disturbance, x(0) = C0, 25 ms: u_min = 0 exactly and u1_max far off.
-    plain = replay(doc, K=K, u_max=U_MAX, options=SimulationOptions(0.025, 0.025, (1.5, 0.5, 0.0)))
+    plain = replay(doc, K=K, u_max=U_MAX, options=SimulationOptions(dt=0.025, control_period=0.025, initial_state=(1.5, 0.5, 0.0)))
     assert plain.attrs["objective"] > 5 * best_table.attrs["objective"]
 
 
@@ -127,7 +129,7 @@ def test_fast_model_matches_the_simulator_at_dt_equal_period(doc, dist):
     tube = published_tube(doc)
     period = 0.03
     x0 = (1.47, 0.52)
-    log = simulate(tube, PPController(K, U_MAX), SimulationOptions(period, period, (*x0, 0.0), dist))
+    log = simulate(tube, PPController(K, U_MAX), SimulationOptions(dt=period, control_period=period, initial_state=(*x0, 0.0), disturbance=dist))
     for axis in (0, 1):
         if dist.model == "constant":
             kw = {"d_const": dist.value_[axis]}

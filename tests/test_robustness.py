@@ -12,38 +12,39 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from stt.atomic import write_csv as write_table
 from stt.certificate import certify
 from stt.control import PPController
-from stt.dynamics import Disturbance
+from stt.disturbance import Disturbance
+from stt.options import ProposedOptions
 from stt.reproduction import robustness_claims, robustness_section
 from stt.robustness import (
     VARIANTS,
     hold_times,
     monte_carlo,
     run_study,
-    simulate_batch,
     tube_margins,
-    write_table,
 )
-from stt.simulate import controller_from_config, simulate, simulation_options_from_config
-from stt.synthesis import proposed_options_from_config, synthesize_proposed
+from stt.scenario import Scenario
+from stt.simulator import SimulationOptions, simulate, simulate_batch
+from stt.synthesis import synthesize_proposed
 
 N = 10
 
 
 @pytest.fixture(scope="module")
 def tube(config, task, bounds):
-    return synthesize_proposed(task, bounds, proposed_options_from_config(config), u_max=config["controller"]["u_max"]).tube
+    return synthesize_proposed(task, bounds, ProposedOptions.from_section(config["synthesis"]["proposed"]), u_max=config["controller"]["u_max"]).tube
 
 
 @pytest.fixture(scope="module")
 def sim_options(config, task):
-    return simulation_options_from_config(config, task.m)
+    return SimulationOptions.from_section(config["simulation"], task.m)
 
 
 @pytest.fixture(scope="module")
 def saturated(config, task):
-    return controller_from_config(config, task.m, saturated=True)
+    return Scenario.from_config(config).controller_for(saturated=True)
 
 
 def _disturbances(d_up):
@@ -146,8 +147,8 @@ def test_margins_agree_with_the_certificate(config, task, bounds, tube):
 
 def test_study_table_is_deterministic_and_reports_infeasible_modes(config, tmp_path):
     variants = {"default": VARIANTS["default"], "fast t_c=4": VARIANTS["fast t_c=4"]}
-    s1, r1 = run_study(config, n=3, variants=variants)
-    s2, r2 = run_study(config, n=3, variants=variants)
+    s1, r1 = run_study(Scenario.from_config(config), n=3, variants=variants)
+    s2, r2 = run_study(Scenario.from_config(config), n=3, variants=variants)
     write_table(s1, tmp_path / "a.csv")
     write_table(s2, tmp_path / "b.csv")
     write_table(r1, tmp_path / "ra.csv")

@@ -16,14 +16,11 @@ import numpy as np
 import pytest
 
 from stt.control import PPController
-from stt.dynamics import Disturbance
-from stt.simulate import (
-    SimulationOptions,
-    controller_from_config,
-    simulate,
-    simulation_options_from_config,
-)
-from stt.synthesis import proposed_options_from_config, synthesizer_for
+from stt.disturbance import Disturbance
+from stt.options import ProposedOptions
+from stt.scenario import Scenario
+from stt.simulator import SimulationOptions, simulate
+from stt.synthesis import synthesizer_for
 from stt.tube import BernsteinTube
 
 PUBLISHED = Path(__file__).resolve().parents[1] / "reference" / "paper_published.json"
@@ -32,12 +29,12 @@ SHARED = Path(__file__).resolve().parents[2] / "shared" / "reference" / "paper_p
 
 @pytest.fixture(scope="module")
 def sim_options(config, task) -> SimulationOptions:
-    return simulation_options_from_config(config, task.m)
+    return SimulationOptions.from_section(config["simulation"], task.m)
 
 
 @pytest.fixture(scope="module")
 def tube(config, task, bounds) -> BernsteinTube:
-    options = proposed_options_from_config(config)
+    options = ProposedOptions.from_section(config["synthesis"]["proposed"])
     return synthesizer_for(task, options).solve(task, bounds, options, u_max=config["controller"]["u_max"]).tube
 
 
@@ -67,7 +64,7 @@ def _assert_finite_log(log):
 
 
 def test_saturated_controller_stays_in_tube_under_bounded_random_disturbance(config, task, bounds, tube, sim_options):
-    controller = controller_from_config(config, task.m, saturated=True)
+    controller = Scenario.from_config(config).controller_for(saturated=True)
     opts = _random_options(sim_options, bounds.d_up, seed=1)
     log = simulate(tube, controller, opts)
     assert log.status == "completed" and log.events == [] and log.saturated
@@ -83,7 +80,7 @@ def test_saturated_controller_stays_in_tube_under_bounded_random_disturbance(con
 
 
 def test_unsaturated_controller_tracks_the_published_tube(config, task, sim_options, published_tube):
-    controller = controller_from_config(config, task.m, saturated=False)
+    controller = Scenario.from_config(config).controller_for(saturated=False)
     log = simulate(published_tube, controller, sim_options)
     assert log.status == "completed" and log.events == []
     assert log.t[-1] == pytest.approx(published_tube.t_c)
@@ -144,32 +141,35 @@ def test_closed_loop_pulls_an_offset_start_toward_the_centre(tube, sim_options):
     assert np.all(np.abs(log.e[-1]) < 0.6)
 
 
+X0 = (1.5, 0.5, 0.0)
+
+
 def test_simulation_options_validation(config, task):
     with pytest.raises(ValueError, match=r"simulation\.control_period"):
-        SimulationOptions(dt=0.001, control_period=0.0025)
+        SimulationOptions(dt=0.001, control_period=0.0025, initial_state=X0)
     with pytest.raises(ValueError, match=r"simulation\.control_period"):
-        SimulationOptions(dt=0.002, control_period=0.001)
+        SimulationOptions(dt=0.002, control_period=0.001, initial_state=X0)
     with pytest.raises(ValueError, match=r"simulation\.dt"):
-        SimulationOptions(dt=0.0, control_period=0.001)
+        SimulationOptions(dt=0.0, control_period=0.001, initial_state=X0)
     bad = copy.deepcopy(config)
     bad["simulation"]["control_period"] = 0.0015
     with pytest.raises(ValueError, match=r"simulation\.control_period"):
-        simulation_options_from_config(bad, task.m)
+        SimulationOptions.from_section(bad["simulation"], task.m)
     bad = copy.deepcopy(config)
     del bad["simulation"]["initial_state"]
     with pytest.raises(ValueError, match=r"simulation\.initial_state"):
-        simulation_options_from_config(bad, task.m)
+        SimulationOptions.from_section(bad["simulation"], task.m)
     bad = copy.deepcopy(config)
     bad["simulation"]["disturbance"] = {"model": "gusty"}
     with pytest.raises(ValueError, match=r"simulation\.disturbance\.model"):
-        simulation_options_from_config(bad, task.m)
-    ok = simulation_options_from_config(config, task.m)
+        SimulationOptions.from_section(bad["simulation"], task.m)
+    ok = SimulationOptions.from_section(config["simulation"], task.m)
     assert ok.substeps == round(config["simulation"]["control_period"] / config["simulation"]["dt"])
 
 
 def test_initial_state_size_must_match_the_system(tube):
     with pytest.raises(ValueError, match=r"simulation\.initial_state"):
-        simulate(tube, PPController((1.5, 1.5), (1.0, 1.0)), SimulationOptions(initial_state=(1.5, 0.5)))
+        simulate(tube, PPController((1.5, 1.5), (1.0, 1.0)), SimulationOptions(dt=0.001, control_period=0.03, initial_state=(1.5, 0.5)))
 
 
 @pytest.mark.skipif(not SHARED.is_file(), reason=f"no shared reference beside the repository ({SHARED})")

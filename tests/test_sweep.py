@@ -16,7 +16,9 @@ import pytest
 import yaml
 from workflow_helpers import copy_repo, snakemake
 
+from stt.atomic import write_csv
 from stt.config import ConfigError, validate_config
+from stt.scenario import Scenario
 from stt.sweep import (
     batches,
     check_claim_robustness,
@@ -25,7 +27,6 @@ from stt.sweep import (
     expand_sweep,
     run_batch,
     summarize,
-    write_csv,
 )
 
 REPO = Path(__file__).resolve().parents[1]
@@ -145,17 +146,17 @@ def test_batch_outputs_are_byte_identical_and_infeasible_points_are_rows(tmp_pat
 
 
 def test_claim_robustness_rows_and_summary(tmp_path):
+    import stt
     from stt.effort import effort_table
-    from stt.pipeline import simulate_to_log, synthesize
 
     cfg = validate_config(BASE)
-    sim_cfg = {k: cfg[k] for k in ("task", "controller", "simulation")}
+    scenario = Scenario.from_config(cfg)
     for method in ("proposed", "das"):
-        synthesize(cfg, method, tmp_path / f"{method}.json")
-        simulate_to_log(sim_cfg, tmp_path / f"{method}.json", tmp_path / f"{method}.mcap", method=method)
+        result = stt.synthesize(scenario, method=method)
+        stt.simulate(scenario, result, out=tmp_path / f"{method}.mcap")
     das = cfg["synthesis"]["das"]
     grid = {"degrees": [das["degree"]], "sample_dts": [das["sample_dt"]], "seeds": [das["seed"] + 1, das["seed"]]}
-    table, proposed = claim_robustness(cfg, tmp_path / "proposed.mcap", **grid)
+    table, proposed = claim_robustness(Scenario.from_config(cfg), tmp_path / "proposed.mcap", **grid)
     assert list(table["seed"]) == sorted(grid["seeds"])  # fixed row order
     # the paper's own variant reproduces the paper run's das log and its reduction
     paper = effort_table({"proposed": str(tmp_path / "proposed.mcap"), "das": str(tmp_path / "das.mcap")})
@@ -178,7 +179,7 @@ def test_claim_robustness_rows_and_summary(tmp_path):
     assert summary["proposed_under_das_over"]["count"] == int((table["proposed_under_das_over"] == True).sum())  # noqa: E712
     json.dumps(summary, allow_nan=False)
     write_csv(table, tmp_path / "a.csv")
-    write_csv(claim_robustness(cfg, tmp_path / "proposed.mcap", **grid)[0], tmp_path / "b.csv")
+    write_csv(claim_robustness(Scenario.from_config(cfg), tmp_path / "proposed.mcap", **grid)[0], tmp_path / "b.csv")
     assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "b.csv").read_bytes()
 
 

@@ -13,11 +13,11 @@ import math
 import numpy as np
 import pytest
 
+from stt.config import defaults
 from stt.errors import SynthesisError
+from stt.options import ProposedOptions
 from stt.synthesis import (
-    ProposedOptions,
     ProposedSynthesizer,
-    proposed_options_from_config,
     synthesize_proposed,
     synthesizer_for,
 )
@@ -27,7 +27,7 @@ TOL = 1e-7
 
 @pytest.fixture(scope="module")
 def options(config) -> ProposedOptions:
-    return proposed_options_from_config(config)
+    return ProposedOptions.from_section(config["synthesis"]["proposed"])
 
 
 @pytest.fixture(scope="module")
@@ -192,19 +192,19 @@ def test_wrong_structure_is_rejected(synth, task, bounds, options, u_max):
 )
 def test_options_validation_names_the_field(kwargs, field):
     with pytest.raises(ValueError, match=field.replace(".", r"\.")):
-        ProposedOptions(**kwargs)
+        dataclasses.replace(ProposedOptions.from_section(defaults("synthesis.proposed")), **kwargs)
 
 
 def test_options_from_config_validation(config):
     bad = copy.deepcopy(config)
     bad["synthesis"]["proposed"]["degree"] = 0
     with pytest.raises(ValueError, match=r"synthesis\.proposed\.degree"):
-        proposed_options_from_config(bad)
+        ProposedOptions.from_section(bad["synthesis"]["proposed"])
     bad = copy.deepcopy(config)
     bad["synthesis"]["proposed"]["bogus"] = 1
     with pytest.raises(ValueError, match=r"synthesis\.proposed\.bogus"):
-        proposed_options_from_config(bad)
-    opts = proposed_options_from_config(config)
+        ProposedOptions.from_section(bad["synthesis"]["proposed"])
+    opts = ProposedOptions.from_section(config["synthesis"]["proposed"])
     assert opts.degree == 7 and opts.max_iter == config["synthesis"]["proposed"]["ipopt"]["max_iter"]
 
 

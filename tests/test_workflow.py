@@ -172,7 +172,7 @@ def test_a_killed_run_reruns_to_completion_with_valid_outputs(tmp_path):
     proc.wait()
     snakemake(work, "--unlock")
     snakemake(work, "-j2")
-    for log in (work / "results/paper/logs").glob("*.mcap"):
+    for log in (work / "results/paper/logs").glob("[!.]*.mcap"):  # not a killed job's hidden temporary file
         validate_log(log)
     for doc in list((work / "results/paper").rglob("*.json")):
         json.loads(doc.read_text())

@@ -39,8 +39,9 @@ properties:
     pattern: "^[A-Za-z0-9_.-]+$"
     default: paper
   methods:
+    description: Tube methods to build; the names allowed are the registered ones (stt.methods).
     type: array
-    items: {type: string, enum: [proposed, das]}
+    items: {type: string}
     minItems: 1
     uniqueItems: true
     default: [proposed, das]
@@ -67,6 +68,15 @@ properties:
     additionalProperties: false
     required: [f_up, g_up, g_low, d_up]
     properties:
+      model:
+        description: The plant the PPC drives (stt.systems); its bounds are checked against f_up, g_up, g_low.
+        type: string
+        enum: [omnidirectional, single_integrator]
+        default: omnidirectional
+      u3:
+        description: Yaw rate (rad/s) of the omnidirectional robot, constant over the run.
+        type: number
+        default: 0.0
       f_up: {$ref: "#/definitions/nonnegvector"}
       g_up: {$ref: "#/definitions/posvector"}
       g_low: {$ref: "#/definitions/posvector"}
@@ -135,6 +145,12 @@ properties:
           bound: {$ref: "#/definitions/nonnegvector"}
           seed: {type: integer, minimum: 0}
           hold_s: {type: number, exclusiveMinimum: 0}
+        # Defaults of the keys a model reads, filled in only for that model.
+        allOf:
+          - if: {properties: {model: {const: sinusoid}}}
+            then: {properties: {frequency_hz: {default: 0.5}, phase: {default: 0.0}}}
+          - if: {properties: {model: {const: random}}}
+            then: {properties: {seed: {default: 0}, hold_s: {default: 0.1}}}
   robustness:
     description: Monte Carlo over bounded disturbances for the saturated controller.
     type: object
@@ -181,7 +197,7 @@ properties:
       methods:
         description: "Methods run at every point (default: the top-level methods)."
         type: array
-        items: {type: string, enum: [proposed, das]}
+        items: {type: string}
         minItems: 1
         uniqueItems: true
       batch_size:

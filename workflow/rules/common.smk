@@ -2,7 +2,10 @@
 #
 # Config reaches scripts only through params:, and each rule gets only the sections
 # it reads, so a changed gain reruns simulation and what follows, not synthesis.
+from stt import methods
 from stt.config import ConfigError, validate_config
+from stt.overrides import canonical, subset
+from stt.scenario import CERTIFICATE_KEYS, SIMULATION_KEYS
 
 try:
     config = validate_config(config, source="config (config/config.yaml and overrides)")
@@ -19,43 +22,24 @@ wildcard_constraints:
     method="|".join(METHODS),
 
 
-def canonical(obj):
-    """Mappings with sorted keys, recursively: Snakemake compares params by their text,
-    so the order of keys in a config file must not trigger a rerun."""
-    if isinstance(obj, dict):
-        return {k: canonical(obj[k]) for k in sorted(obj)}
-    if isinstance(obj, list):
-        return [canonical(v) for v in obj]
-    return obj
-
-
 def sections(*names):
     """The named top-level config sections (a plain dict for params:)."""
-    return canonical({name: config[name] for name in names})
+    return subset(config, names)
 
 
 def synthesis_params(method):
-    if method == "proposed":
-        return canonical(
-            {
-                "task": config["task"],
-                "system": config["system"],
-                "controller": {"u_max": config["controller"]["u_max"]},
-                "synthesis": {"proposed": config["synthesis"]["proposed"]},
-            }
-        )
-    return canonical({"task": config["task"], "synthesis": {"das": config["synthesis"]["das"]}})
+    """What the method reads (its `reads`, from the registry stt.methods)."""
+    return subset(config, methods.get(method).reads)
 
 
 def certificate_params():
-    return canonical(
-        {
-            "task": config["task"],
-            "system": config["system"],
-            "controller": {"u_max": config["controller"]["u_max"]},
-            "synthesis": config["synthesis"],
-        }
-    )
+    """The certificate's inputs besides the tube (whose `method` block gives w_min and alpha_mode)."""
+    return subset(config, CERTIFICATE_KEYS)
+
+
+def simulation_params():
+    """What a simulation reads: the task, the system model (not its bounds), the controller."""
+    return subset(config, SIMULATION_KEYS)
 
 
 def unsaturated_logs():

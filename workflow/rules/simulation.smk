@@ -5,7 +5,7 @@ rule simulate:
     output:
         log=f"{RESULTS}/logs/{{method}}.mcap",
     params:
-        cfg=sections("task", "controller", "simulation"),
+        cfg=simulation_params(),
         method=lambda wc: wc.method,
         saturated=False,
     conda:
@@ -23,7 +23,7 @@ rule simulate_saturated:
     output:
         log=f"{RESULTS}/logs/proposed-saturated.mcap",
     params:
-        cfg=sections("task", "controller", "simulation"),
+        cfg=simulation_params(),
         method="proposed",
         saturated=True,
     conda:
@@ -41,7 +41,7 @@ rule replay_published:
     output:
         table=f"{RESULTS}/replay.csv",
     params:
-        cfg=sections("controller", "simulation"),
+        cfg=subset(config, ("system.model", "system.u3", "controller", "simulation")),
     conda:
         "../envs/stt.yaml"
     log:

@@ -1,4 +1,5 @@
-from stt.pipeline import effort, logged
+import stt
+from stt.jobs import logged
 
 with logged(snakemake.log[0]):
-    print(effort(dict(snakemake.input.items()), snakemake.output.csv).to_string(index=False))
+    print(stt.tabulate(dict(snakemake.input.items()), csv=snakemake.output.csv).to_string(index=False))

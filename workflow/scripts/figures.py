@@ -1,8 +1,8 @@
 import json
 
 from stt.certificate import collision_intervals
-from stt.mcaplog import read_log
-from stt.pipeline import logged
+from stt.jobs import logged
+from stt.mcapread import read_log
 from stt.plotting import fig1, fig2
 from stt.task import task_from_config
 from stt.tube import load_tube

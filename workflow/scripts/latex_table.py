@@ -1,7 +1,7 @@
 import pandas as pd
 
 from stt.atomic import atomic_write_text
-from stt.pipeline import logged
+from stt.jobs import logged
 from stt.report import table_tex
 
 with logged(snakemake.log[0]):

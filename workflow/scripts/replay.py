@@ -1,7 +1,8 @@
-from stt.atomic import atomic_write_text
-from stt.pipeline import logged
+from stt.atomic import write_csv
+from stt.jobs import logged
 from stt.replay import load_published, replay, residual_table
-from stt.simulate import simulation_options_from_config
+from stt.simulator import SimulationOptions
+from stt.systems import model_from_section
 
 with logged(snakemake.log[0]):
     cfg = snakemake.params.cfg
@@ -9,8 +10,9 @@ with logged(snakemake.log[0]):
         load_published(snakemake.input.reference),
         K=cfg["controller"]["K"],
         u_max=cfg["controller"]["u_max"],
-        options=simulation_options_from_config(cfg, 2),
+        options=SimulationOptions.from_section(cfg["simulation"], 2),
+        system=model_from_section(cfg["system"], 2),
     )
     table = residual_table(replayed).assign(status=replayed.attrs["status"])
-    atomic_write_text(snakemake.output.table, table.to_csv(index=False, float_format="%.9g", lineterminator="\n"))
+    write_csv(table, snakemake.output.table)
     print(table.to_string(index=False))

@@ -1,7 +1,7 @@
 import pandas as pd
 
 from stt.atomic import atomic_write_text
-from stt.pipeline import logged
+from stt.jobs import logged
 from stt.reproduction import load_json, reproduction_markdown
 
 with logged(snakemake.log[0]):

@@ -1,11 +1,12 @@
-from stt.pipeline import logged, simulate_to_log
+import stt
+from stt.jobs import logged
 
 with logged(snakemake.log[0]):
-    log = simulate_to_log(
-        snakemake.params.cfg,
+    log = stt.simulate(
+        stt.Scenario.from_config(snakemake.params.cfg),
         snakemake.input.tube,
-        snakemake.output.log,
-        method=snakemake.params.method,
         saturated=snakemake.params.saturated,
+        method=snakemake.params.method,
+        out=snakemake.output.log,
     )
     print(log.status, log.events)

@@ -1,5 +1,5 @@
 # One batch of sweep points in this process (stt.sweep.run_batch); see workflow/rules/sweep.smk.
-from stt.pipeline import logged
+from stt.jobs import logged
 from stt.sweep import run_batch
 
 with logged(snakemake.log[0]):

@@ -1,17 +1,15 @@
-import json
-
 import pandas as pd
 
-from stt.atomic import atomic_write_text
-from stt.pipeline import logged
-from stt.sweep import refine_frontier
+from stt.atomic import write_json
+from stt.jobs import logged
+from stt.sweep import FrontierSpec, refine_frontier
 
 with logged(snakemake.log[0]):
     doc = refine_frontier(
-        snakemake.params.frontier,
+        FrontierSpec(**snakemake.params.frontier),
         snakemake.params.groups,
         pd.read_csv(snakemake.input.summary),
         follow=snakemake.params.follow,
     )
-    atomic_write_text(snakemake.output.frontier, json.dumps(doc, indent=2, sort_keys=True, allow_nan=False) + "\n")
+    write_json(snakemake.output.frontier, doc)
     print({k: v for k, v in doc.items() if k != "groups"})

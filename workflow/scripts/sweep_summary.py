@@ -1,4 +1,4 @@
-from stt.pipeline import logged
+from stt.jobs import logged
 from stt.sweep import summarize
 
 with logged(snakemake.log[0]):

@@ -1,5 +1,7 @@
-from stt.pipeline import logged, synthesize
+import stt
+from stt.jobs import logged
 
 with logged(snakemake.log[0]):
-    stats = synthesize(snakemake.params.cfg, snakemake.params.method, snakemake.output.tube)
+    scenario = stt.Scenario.from_config(snakemake.params.cfg)
+    stats = stt.synthesize(scenario, method=snakemake.params.method, out=snakemake.output.tube).stats
     print({k: stats[k] for k in ("status", "solve_time_s") if k in stats})

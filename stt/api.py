@@ -1,0 +1,136 @@
+"""The public Python API: load a scenario, synthesize, certify, simulate, tabulate.
+
+For readers who script rather than run the workflow; the ``stt`` command line and every
+workflow script call exactly these functions. Each returns its result object and, with
+``out=``, also writes the file the workflow writes (atomically)::
+
+    import stt
+    scenario = stt.load_scenario("config/config.yaml")
+    result = stt.synthesize(scenario, method="proposed")
+    certificate = stt.certify(scenario, result)
+    log = stt.simulate(scenario, result)
+
+Options are keyword-only. Certifying and simulating import no solver: what the
+certificate needs from a method (its width bound and actuator reading) comes with the
+result, or from the tube file's ``method`` block (:mod:`stt.methods`).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+from typing import Any, Mapping
+
+from . import methods
+from .methods import MethodResult
+from .scenario import Scenario
+
+__all__ = ["load_scenario", "synthesize", "certify", "simulate", "tabulate", "load_tube"]
+
+
+def load_scenario(source, *, overrides: Mapping[str, Any] | None = None) -> Scenario:
+    """A :class:`~stt.scenario.Scenario` from a YAML file or a mapping, validated first
+    (``overrides``: ``{dotted key: value}``, applied before validation)."""
+    from .config import load_config, validate_config
+    from .overrides import apply
+
+    if isinstance(source, Mapping):
+        cfg = validate_config(apply(source, overrides or {}))
+    else:
+        cfg = load_config(source, overrides=overrides)
+    return Scenario.from_config(cfg)
+
+
+def _method_block(name: str, scenario: Scenario) -> dict:
+    method = methods.get(name)
+    return {"name": name, **method.certificate_reading(scenario.options_for(name))}
+
+
+def synthesize(scenario: Scenario, *, method: str, out=None) -> MethodResult:
+    """Synthesize a tube with the registered ``method``; with ``out``, write ``stt-tube/1`` JSON.
+
+    Raises :class:`stt.errors.SynthesisError` (nothing is written) when the task is infeasible.
+    The returned stats keep the wall-clock times; the file does not, so the same config
+    gives a byte-identical tube.
+    """
+    impl = methods.get(method)
+    result = impl.synthesize(scenario)
+    stats = dict(result.stats)
+    timings = {k: v for k, v in stats.items() if k.endswith("_time_s")}
+    tube = replace(result.tube, stats={k: v for k, v in stats.items() if k not in timings})
+    block = _method_block(method, scenario)
+    if out is not None:
+        tube.save(out, extra={"task": scenario.task.to_dict(), "method": block})
+    return MethodResult(tube=tube, stats=stats, method=block)
+
+
+def load_tube(path) -> MethodResult:
+    """A tube file as a :class:`~stt.methods.MethodResult`: the tube, its stats and its
+    ``method`` block (``None`` for a tube file written elsewhere)."""
+    from .tube import load_tube as read
+
+    tube = read(path)
+    block = json.loads(Path(path).read_text()).get("method")
+    return MethodResult(tube=tube, stats=dict(tube.stats), method=block if isinstance(block, dict) else None)
+
+
+def _as_result(tube) -> MethodResult:
+    return tube if isinstance(tube, MethodResult) else load_tube(tube)
+
+
+def certify(scenario: Scenario, tube, *, out=None):
+    """All-t certificate (:func:`stt.certificate.certify`) of ``tube`` (a result of
+    :func:`synthesize` or a tube file) against the scenario's task, bounds and ``u_max``,
+    with the width bound and ``alpha`` reading of the tube's method; with ``out``, JSON."""
+    from .certificate import certify as certify_tube
+    from .certificate import save_certificate
+
+    record = _as_result(tube)
+    block = record.method
+    if not (isinstance(block, dict) and {"name", "w_min", "alpha_mode"} <= set(block)):
+        where = tube if not isinstance(tube, MethodResult) else "the tube"
+        raise ValueError(f"{where}: no method block (name, w_min, alpha_mode) to certify with; "
+                         "write the tube with stt synthesize")
+    bounds = scenario.require("bounds")
+    cert = certify_tube(record.tube, scenario.task, w_min=float(block["w_min"]), u_max=list(scenario.require("u_max")),
+                        alpha=bounds.alpha(block["alpha_mode"]).tolist(), beta=bounds.beta().tolist())
+    if out is not None:
+        save_certificate(cert, out)
+    return cert
+
+
+def simulate(scenario: Scenario, tube, *, saturated: bool = False, method: str | None = None, out=None):
+    """Track ``tube`` (a result or a tube file) with the PPC on the scenario's system model;
+    with ``out``, write the MCAP log (labelled ``method``, default the tube's method).
+    Returns the :class:`~stt.records.SimulationLog`."""
+    from .simulator import simulate as run
+
+    record = _as_result(tube)
+    the_tube = record.tube
+    label = (record.method or {}).get("name") or (None if isinstance(tube, MethodResult) else Path(tube).stem)
+    log = run(the_tube, scenario.controller_for(saturated=saturated), scenario.require("simulation"),
+              system=scenario.require("system"))
+    if out is not None:
+        from .mcaplog import write_log
+
+        write_log(out, log, method=method or label or "tube", task=scenario.task, tube=the_tube,
+                  config=dict(scenario.config), solver_stats=the_tube.stats,
+                  controller="saturated" if saturated else "unsaturated")
+    return log
+
+
+def tabulate(logs: Mapping[str, Any], *, csv=None, tex=None):
+    """The effort table (:mod:`stt.effort`) of the MCAP logs ``{label: path}``; with ``csv``
+    and ``tex``, also the CSV and the paper's LaTeX table. Returns the DataFrame."""
+    from .effort import effort_table, write_effort_csv
+
+    table = effort_table({k: str(Path(v)) for k, v in logs.items()})
+    if csv is not None:
+        write_effort_csv(table, csv)
+    if tex is not None:
+        from .atomic import atomic_write_text
+        from .report import table_tex
+
+        atomic_write_text(tex, table_tex(table))
+    return table

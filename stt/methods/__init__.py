@@ -1,0 +1,39 @@
+"""Tube methods behind one protocol, and the registry every caller reads (no solver imports).
+
+A tube method (:class:`TubeMethod`) has a name, an options type read from its config
+section ``synthesis.<name>``, the config keys it reads (what a Snakemake rule passes it,
+so that an unrelated change does not rerun it), the checks its options need against the
+task, and ``synthesize(scenario) -> MethodResult`` (a tube and its solver stats). What the
+all-t certificate needs from a method, its width bound and its reading of the actuator
+condition (:meth:`TubeMethod.certificate_reading`), is written into the tube file
+(``method`` block), so certifying a tube imports no solver.
+
+The registry (:func:`get`, :func:`names`, :func:`register`) is what the API (:mod:`stt.api`), the
+CLI's choices, sweeps, the config checks and the Snakemake rules read; an unknown name
+is refused with the registered ones (:class:`UnknownMethod`), never replaced by another.
+Built-in methods are imported on first use, so reading the registry loads no solver.
+
+Adding a method: a module with an object satisfying :class:`TubeMethod`, one line in
+:data:`BUILTIN`, its tests (and, for its options, a section in the config schema or
+:attr:`TubeMethod.section_schema`). Methods outside the package are registered with
+:func:`register`, or named in the environment variable ``STT_METHOD_PLUGINS``
+(comma-separated modules, imported on first use of the registry; each calls
+:func:`register`), which is how a workflow run picks them up in every job.
+"""
+
+from __future__ import annotations
+
+from .registry import (
+           BUILTIN,
+           PLUGINS_ENV,
+           MethodResult,
+           TubeMethod,
+           UnknownMethod,
+           get,
+           names,
+           register,
+           section_schemas,
+)
+
+__all__ = ["TubeMethod", "MethodResult", "UnknownMethod", "BUILTIN", "PLUGINS_ENV", "register", "get", "names",
+           "section_schemas"]

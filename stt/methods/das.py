@@ -1,0 +1,38 @@
+"""The Das et al. baseline (docs/design.md section 3) as a :class:`~stt.methods.TubeMethod`.
+
+Options: :class:`stt.options.DasOptions` (``synthesis.das``). The synthesis
+(:mod:`stt.baseline`, Z3) is imported only when a tube is synthesized. Its width bound is
+half of ``eta_min`` (``eta`` bounds the full width); the baseline has no actuator
+condition of its own, so its tube is checked against the paper's (``alpha = g_up +
+g_low``), whatever ``alpha_mode`` the proposed method uses.
+"""
+
+from __future__ import annotations
+
+from ..options import DasOptions
+from .registry import MethodResult
+
+__all__ = ["METHOD", "DasMethod"]
+
+
+class DasMethod:
+    name = "das"
+    options_type = DasOptions
+    reads = ("task", "synthesis.das")
+    section_schema = None
+
+    def check(self, options: DasOptions, task) -> None:
+        if options.sample_dt > task.t_c:
+            raise ValueError(f"synthesis.das.sample_dt: {options.sample_dt} exceeds task.t_c = {task.t_c}")
+
+    def certificate_reading(self, options: DasOptions) -> dict:
+        return {"w_min": options.eta_min / 2.0, "alpha_mode": "paper"}
+
+    def synthesize(self, scenario) -> MethodResult:
+        from ..baseline import synthesize_das
+
+        result = synthesize_das(scenario.task, scenario.options_for(self.name))
+        return MethodResult(tube=result.tube, stats=result.stats)
+
+
+METHOD = DasMethod()

@@ -1,0 +1,125 @@
+"""The method registry and the :class:`TubeMethod` protocol (see :mod:`stt.methods`);
+light by construction: the built-in methods are imported by name on first use."""
+
+from __future__ import annotations
+
+import importlib
+import os
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Protocol
+
+__all__ = ["TubeMethod", "MethodResult", "UnknownMethod", "BUILTIN", "register", "get", "names", "section_schemas"]
+
+#: Built-in methods: name -> "module:attribute" of the :class:`TubeMethod` object.
+BUILTIN = {
+    "proposed": "stt.methods.proposed:METHOD",
+    "das": "stt.methods.das:METHOD",
+}
+
+#: Environment variable naming modules that register further methods.
+PLUGINS_ENV = "STT_METHOD_PLUGINS"
+
+
+@dataclass(frozen=True, kw_only=True)
+class MethodResult:
+    """A synthesized tube (``stt.tube`` object), the solver's statistics and, once
+    :func:`stt.synthesize` or a tube file has named it, the ``method`` block:
+    ``{"name", "w_min", "alpha_mode"}`` (:meth:`TubeMethod.certificate_reading`)."""
+
+    tube: Any
+    stats: dict = field(default_factory=dict)
+    method: dict | None = None
+
+    @property
+    def status(self) -> str:
+        return str(self.stats.get("status", ""))
+
+
+class TubeMethod(Protocol):
+    """What a tube method provides (see the module docstring)."""
+
+    #: Name in ``methods:``, ``--method`` and ``synthesis.<name>``.
+    name: str
+    #: Frozen dataclass of the method's options, with ``from_section(section)``.
+    options_type: type
+    #: Dotted config keys the synthesis reads (``task``, ``controller.u_max``, ...).
+    reads: tuple[str, ...]
+    #: JSON Schema of ``synthesis.<name>`` for a method whose section the schema file
+    #: does not describe (``None`` for the built-in ones).
+    section_schema: Mapping[str, Any] | None
+
+    def check(self, options: Any, task: Any) -> None:
+        """Raise ``ValueError`` (naming the key) when ``options`` cannot serve ``task``."""
+        ...
+
+    def certificate_reading(self, options: Any) -> dict:
+        """``{"w_min": ..., "alpha_mode": ...}``: the half-width the method guarantees and
+        the reading of ``alpha`` (eq. ``stt_opt_actuator_constraints``) its tube is checked with."""
+        ...
+
+    def synthesize(self, scenario: Any) -> MethodResult:
+        """A tube for ``scenario``; raise :class:`stt.errors.SynthesisError` when infeasible."""
+        ...
+
+
+class UnknownMethod(ValueError):
+    """A method name that is not registered."""
+
+
+_REGISTRY: dict[str, TubeMethod] = {}
+_plugins_loaded = False
+
+
+def _load_plugins() -> None:
+    global _plugins_loaded
+    if _plugins_loaded:
+        return
+    _plugins_loaded = True
+    for module in filter(None, (p.strip() for p in os.environ.get(PLUGINS_ENV, "").split(","))):
+        try:
+            importlib.import_module(module)
+        except ImportError as exc:
+            raise UnknownMethod(f"{PLUGINS_ENV}: cannot import {module!r} ({exc})") from None
+
+
+def register(method: TubeMethod, *, replace: bool = False) -> TubeMethod:
+    """Add ``method`` to the registry; a second method of the same name is refused unless ``replace``."""
+    name = getattr(method, "name", None)
+    if not isinstance(name, str) or not name.isidentifier():
+        raise ValueError(f"register: a method needs an identifier as its name, got {name!r}")
+    for attr in ("options_type", "reads", "section_schema", "check", "certificate_reading", "synthesize"):
+        if not hasattr(method, attr):
+            raise ValueError(f"register: method {name!r} lacks {attr!r} (see stt.methods.TubeMethod)")
+    if not replace and (name in BUILTIN or name in _REGISTRY) and _REGISTRY.get(name) is not method:
+        raise ValueError(f"register: a method named {name!r} is already registered")
+    _REGISTRY[name] = method
+    return method
+
+
+def names() -> tuple[str, ...]:
+    """Registered method names: the built-in ones first, then the others in registration order."""
+    _load_plugins()
+    return tuple(BUILTIN) + tuple(n for n in _REGISTRY if n not in BUILTIN)
+
+
+def get(name: str) -> TubeMethod:
+    """The registered method ``name``; :class:`UnknownMethod` lists the registered ones."""
+    _load_plugins()
+    if name in _REGISTRY:
+        return _REGISTRY[name]
+    if name in BUILTIN:
+        module, attr = BUILTIN[name].split(":")
+        method = getattr(importlib.import_module(module), attr)
+        _REGISTRY[name] = method
+        return method
+    raise UnknownMethod(f"unknown method {name!r} (registered: {', '.join(names())})")
+
+
+def section_schemas() -> dict[str, Mapping[str, Any]]:
+    """The ``synthesis.<name>`` schemas that registered methods bring themselves."""
+    out = {}
+    for name in names():
+        schema = get(name).section_schema
+        if schema is not None:
+            out[name] = schema
+    return out

@@ -1,0 +1,75 @@
+"""What a closed-loop run produced: the simulation log, its events and status (NumPy only).
+
+These are the records that the simulator writes, the MCAP layer stores and the analysis
+(effort, compare, plotting, report) reads; nothing here imports a solver or the
+simulator, so analysis code can depend on it alone (docs/design.md section 7).
+
+* :class:`SimulationLog` -- one row per controller sample ``t_k``: state ``x``, output
+  ``y``, input ``u``, normalized error ``e = (y - c) / w`` (eq. ``error_norm``), tube
+  centre ``c`` and half-width ``w`` (eq. ``stts``);
+* events are plain mappings ``{"t", "axis", "kind", "e"}`` (:class:`EventKind`);
+* :class:`Status` -- ``completed`` or ``tube_exit`` (the run stopped at the first exit).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+import numpy as np
+
+__all__ = ["Status", "EventKind", "SimulationLog", "quantized_times", "E_CLIP"]
+
+#: ``|e|`` recorded for a non-finite normalized error (an exit, never a NaN in a log).
+E_CLIP = 1e6
+
+
+class Status(StrEnum):
+    """How a run ended."""
+
+    COMPLETED = "completed"
+    TUBE_EXIT = "tube_exit"
+
+
+class EventKind(StrEnum):
+    """What an event records."""
+
+    TUBE_EXIT = "tube_exit"
+
+
+def quantized_times(t) -> np.ndarray:
+    """Sample times as an MCAP log stores them: integer nanoseconds, back in seconds.
+
+    Effort computed from an in-memory log and from its MCAP file agree bit for bit
+    because both go through this quantization (:mod:`stt.effort`).
+    """
+    ns = np.array([round(v * 1e9) for v in np.asarray(t, dtype=float).tolist()], dtype=np.int64)
+    return ns / 1e9
+
+
+@dataclass
+class SimulationLog:
+    """What a run produced, one row per controller sample."""
+
+    t: np.ndarray  # (N,)
+    x: np.ndarray  # (N, n)
+    y: np.ndarray  # (N, m)
+    u: np.ndarray  # (N, m)
+    e: np.ndarray  # (N, m)
+    c: np.ndarray  # (N, m)  tube centre
+    w: np.ndarray  # (N, m)  tube half-width
+    events: list[dict] = field(default_factory=list)
+    saturated: bool = False
+
+    @property
+    def status(self) -> Status:
+        exited = any(ev["kind"] == EventKind.TUBE_EXIT for ev in self.events)
+        return Status.TUBE_EXIT if exited else Status.COMPLETED
+
+    @property
+    def lower(self) -> np.ndarray:
+        return self.c - self.w
+
+    @property
+    def upper(self) -> np.ndarray:
+        return self.c + self.w

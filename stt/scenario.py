@@ -1,0 +1,122 @@
+"""The scenario: everything a run needs, built once from a validated config (no solver imports).
+
+:class:`Scenario` holds the T-RAS task (eq. ``t-ras``, :class:`~stt.task.Task`), the
+system model (:mod:`stt.systems`) and the bounds of Assumptions 1-2
+(:class:`~stt.task.SystemBounds`), the actuator limits and PPC gains
+(:class:`~stt.control.PPController`), the simulation options
+(:class:`~stt.simulator.SimulationOptions`) and every method's options
+(:mod:`stt.options`, through the registry :mod:`stt.methods`).
+
+A Snakemake rule passes its script only the config sections it reads, so a scenario may
+be partial: a part whose section is absent is ``None``, and :meth:`Scenario.require`
+says which config section is missing. :func:`stt.load_scenario` validates a whole config
+first (:func:`stt.config.validate_config`, the schema being the one source of defaults)
+and then builds the scenario with :meth:`Scenario.from_config`.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field, replace
+from typing import Any, Mapping
+
+import numpy as np
+
+from . import methods
+from .control import PPController
+from .simulator import SimulationOptions
+from .systems import check_bounds, model_from_section
+from .task import SystemBounds, Task, as_axis_vector, system_bounds_from_config, task_from_config
+
+__all__ = ["Scenario", "SIMULATION_KEYS", "CERTIFICATE_KEYS"]
+
+#: What a simulation reads (and its MCAP log records): the system model, not its bounds.
+SIMULATION_KEYS = ("task", "system.model", "system.u3", "controller", "simulation")
+#: What a certificate reads besides the tube (whose ``method`` block gives ``w_min`` and ``alpha_mode``).
+CERTIFICATE_KEYS = ("task", "system", "controller.u_max")
+
+_SECTIONS = {
+    "system": "system (model and bounds)",
+    "bounds": "system (f_up, g_up, g_low, d_up)",
+    "u_max": "controller.u_max",
+    "controller": "controller (K, u_max)",
+    "simulation": "simulation",
+}
+
+
+@dataclass(frozen=True, kw_only=True)
+class Scenario:
+    """A validated scenario (see the module docstring); build it with :meth:`from_config`."""
+
+    config: Mapping[str, Any]
+    task: Task
+    system: Any = None
+    bounds: SystemBounds | None = None
+    u_max: tuple[float, ...] | None = None
+    controller: PPController | None = None
+    simulation: SimulationOptions | None = None
+    options: Mapping[str, Any] = field(default_factory=dict)
+    methods: tuple[str, ...] = ()
+
+    @classmethod
+    def from_config(cls, config: Mapping[str, Any]) -> "Scenario":
+        """Build from a validated config, or the subset of one that a rule passes.
+
+        Raises ``ValueError`` naming the key when a section does not make sense with
+        the others (the config layer turns it into a :class:`~stt.config.ConfigError`).
+        """
+        cfg = copy.deepcopy(dict(config))
+        task = task_from_config(cfg)
+        m = task.m
+        system_section = cfg.get("system") or {}
+        system = model_from_section(system_section, m) if "model" in system_section else None
+        bounds = system_bounds_from_config(cfg, m) if "f_up" in system_section else None
+        ctrl = cfg.get("controller") or {}
+        u_max = tuple(as_axis_vector(ctrl["u_max"], "controller.u_max", m)) if "u_max" in ctrl else None
+        controller = None
+        if "K" in ctrl and u_max is not None:
+            controller = PPController(tuple(as_axis_vector(ctrl["K"], "controller.K", m)), u_max)
+        simulation = SimulationOptions.from_section(cfg["simulation"], m) if "simulation" in cfg else None
+        options = {}
+        for name, section in (cfg.get("synthesis") or {}).items():
+            method = methods.get(name)
+            options[name] = method.options_type.from_section(section)
+            method.check(options[name], task)
+        scenario = cls(config=cfg, task=task, system=system, bounds=bounds, u_max=u_max, controller=controller,
+                       simulation=simulation, options=options, methods=tuple(cfg.get("methods") or ()))
+        scenario._check()
+        return scenario
+
+    def _check(self) -> None:
+        for name in self.methods:
+            methods.get(name)
+        if self.system is None or self.simulation is None:
+            return
+        x0 = self.simulation.initial_state
+        if len(x0) != self.system.n_state:
+            raise ValueError(f"simulation.initial_state: the {self.system.name} model has {self.system.n_state} states, "
+                             f"got {len(x0)} values")
+        y_init = np.asarray(self.system.output(np.array([x0])))[0]
+        if not self.task.start.contains_point(y_init):
+            raise ValueError(f"simulation.initial_state: the output {y_init.tolist()} is not inside task.start_set")
+        if self.bounds is not None:
+            check_bounds(self.system, self.bounds, x0=x0, t_c=self.task.t_c)
+
+    def require(self, part: str):
+        """The part ``part`` (``system``, ``bounds``, ``u_max``, ``controller``, ``simulation``),
+        or ``ValueError`` naming the config section it needs."""
+        value = getattr(self, part)
+        if value is None:
+            raise ValueError(f"this scenario has no {part}: its config lacks {_SECTIONS[part]}")
+        return value
+
+    def options_for(self, method: str):
+        """The options of ``method`` (``synthesis.<method>``)."""
+        methods.get(method)
+        if method not in self.options:
+            raise ValueError(f"synthesis.{method}: this scenario's config has no options for method {method!r}")
+        return self.options[method]
+
+    def controller_for(self, *, saturated: bool) -> PPController:
+        """The PPC of eq. ``control_scheme`` (``saturated``) or its raw demand ``-K eps``."""
+        return replace(self.require("controller"), saturated=saturated)

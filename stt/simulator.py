@@ -1,0 +1,293 @@
+"""The one closed-loop simulator: a tube-tracking PPC on a system model, batched over runs (NumPy).
+
+Scheme (docs/design.md section 5): the plant ``xdot = f(x) + g(x) u + d`` of a
+:class:`~stt.systems.SystemModel` is integrated with classical RK4 at step ``dt``; the
+PPC (:class:`~stt.control.PPController`, eq. ``control_scheme``) samples the output every
+``control_period`` and holds its command in between (zero-order hold), as a digital
+controller would. A run stops at ``t_c`` or at its first tube exit, ``|e_i| >= 1`` at a
+controller sample or after any RK4 step, which is recorded as an event
+``{"t", "axis", "kind": "tube_exit", "e"}`` (``|e|`` clipped to :data:`~stt.records.E_CLIP`);
+nothing is ever NaN.
+
+:func:`simulate_batch` runs many disturbances on one tube at once, vectorized over runs
+(the robustness study runs ~600 per tube); :func:`simulate` is one run of it, returned as
+a :class:`~stt.records.SimulationLog` (what the MCAP log stores). The replay of the
+published tube and every workflow simulation go through :func:`simulate`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from .control import PPController
+from .disturbance import Disturbance
+from .records import E_CLIP, EventKind, SimulationLog
+from .systems import OmnidirectionalRobot
+
+__all__ = ["SimulationOptions", "BatchResult", "simulate_batch", "simulate"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class SimulationOptions:
+    """``dt``: RK4 step; ``control_period``: ZOH period (an integer multiple of ``dt``);
+    ``initial_state``: ``x(0)``; ``disturbance``: ``d(t)`` (config section ``simulation``)."""
+
+    dt: float
+    control_period: float
+    initial_state: tuple[float, ...]
+    disturbance: Disturbance = field(default_factory=Disturbance)
+
+    def __post_init__(self):
+        if not (math.isfinite(self.dt) and self.dt > 0):
+            raise ValueError(f"simulation.dt: must be > 0, got {self.dt}")
+        if not (math.isfinite(self.control_period) and self.control_period > 0):
+            raise ValueError(f"simulation.control_period: must be > 0, got {self.control_period}")
+        ratio = self.control_period / self.dt
+        if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio) or round(ratio) < 1:
+            raise ValueError(
+                f"simulation.control_period: {self.control_period} must be an integer multiple of simulation.dt = {self.dt}"
+            )
+        x0 = np.asarray(self.initial_state, dtype=float)
+        if x0.ndim != 1 or not np.all(np.isfinite(x0)):
+            raise ValueError(f"simulation.initial_state: expected finite numbers, got {self.initial_state!r}")
+        object.__setattr__(self, "initial_state", tuple(float(v) for v in x0))
+
+    @property
+    def substeps(self) -> int:
+        return int(round(self.control_period / self.dt))
+
+    @classmethod
+    def from_section(cls, section: Mapping[str, Any], m: int) -> "SimulationOptions":
+        """From a validated ``simulation`` section (defaults: the schema's)."""
+        for key in ("dt", "control_period", "initial_state"):
+            if key not in section:
+                raise ValueError(f"simulation.{key}: required field is missing")
+        return cls(dt=float(section["dt"]), control_period=float(section["control_period"]),
+                   initial_state=tuple(section["initial_state"]),
+                   disturbance=Disturbance.from_section(section.get("disturbance"), m))
+
+
+@dataclass
+class BatchResult:
+    """What :func:`simulate_batch` measured, one entry per run (arrays of length ``R``).
+
+    ``exit_t``/``exit_axis``/``exit_e`` are NaN/-1/NaN for runs that completed;
+    ``max_abs_e_samples`` and ``max_abs_u`` are NaN for a run that left the tube before
+    its first sample; ``logs`` holds one :class:`SimulationLog` per run when recorded.
+    """
+
+    completed: np.ndarray  # (R,) bool
+    exit_t: np.ndarray  # (R,)
+    exit_axis: np.ndarray  # (R,) int, -1 if none
+    exit_e: np.ndarray  # (R,)
+    max_abs_e_samples: np.ndarray  # (R, m) at the controller samples (the log's e)
+    max_abs_e_steps: np.ndarray  # (R,) over every RK4 step and axis, incl. the exit step
+    max_abs_u: np.ndarray  # (R, m) at the controller samples (the log's u)
+    n_samples: np.ndarray  # (R,) logged controller samples
+    final_x: np.ndarray  # (R, n) state at the end (t_c, or the exit)
+    logs: list[SimulationLog] | None = None
+
+
+def _disturbance_tables(disturbances: Sequence[Disturbance], grid: np.ndarray, m: int):
+    """Per run: a padded table of values and, per distinct index pattern, the table row
+    used at each grid time (the same lookup as :meth:`Disturbance.on_grid`)."""
+    tables, row_keys, patterns = [], [], {}
+    for dist in disturbances:
+        if dist.m != m:
+            raise ValueError(f"disturbance has m = {dist.m}, the system has {m} outputs")
+        if dist.model == "random":
+            table = dist.random_table(float(grid[-1]))
+            key = ("random", dist.hold_s, len(table))
+            if key not in patterns:
+                patterns[key] = np.minimum((grid / dist.hold_s).astype(int), len(table) - 1)
+        elif dist.model in ("none", "constant", "outward"):
+            table = dist.on_grid(np.zeros(1)) if dist.model != "outward" else np.zeros((1, m))
+            key = ("const",)
+            if key not in patterns:
+                patterns[key] = np.zeros(grid.size, dtype=int)
+        else:  # sinusoid: its value at every grid time
+            table = dist.on_grid(grid)
+            key = ("grid",)
+            if key not in patterns:
+                patterns[key] = np.arange(grid.size)
+        tables.append(table)
+        row_keys.append(key)
+    keys = list(patterns)
+    T = np.zeros((len(tables), max(len(t) for t in tables), m))
+    for r, t in enumerate(tables):
+        T[r, : len(t)] = t
+    idx = np.stack([patterns[k] for k in keys])  # (P, n_grid)
+    run_pattern = np.array([keys.index(k) for k in row_keys], dtype=int)
+    return T, idx, run_pattern
+
+
+def _clip_e(e):
+    e = np.where(np.isnan(e), E_CLIP, e)
+    return np.clip(e, -E_CLIP, E_CLIP)
+
+
+def simulate_batch(tube, controller: PPController, options: SimulationOptions, disturbances: Sequence[Disturbance], *,
+                   system=None, record: bool = False) -> BatchResult:
+    """Run the closed loop for every disturbance at once (``options.disturbance`` is
+    ignored; run ``r`` uses ``disturbances[r]``), vectorized over runs. ``record`` keeps
+    every controller sample of every run (:attr:`BatchResult.logs`)."""
+    system = system or OmnidirectionalRobot()
+    m, n = system.n_output, system.n_state
+    R = len(disturbances)
+    if R == 0:
+        raise ValueError("simulate_batch: no disturbances given")
+    x0 = np.array(options.initial_state, dtype=float)
+    if x0.size != n:
+        raise ValueError(f"simulation.initial_state: needs {n} values for the {system.name} model, got {x0.size}")
+    n_ctrl = int(math.floor(tube.t_c / options.control_period + 1e-9))
+    h, sub = options.dt, options.substeps
+    half = h / 2.0
+    # The tube on the integration grid, half steps included (RK4's stages), computed once.
+    grid = np.arange(2 * n_ctrl * sub + 1) * half
+    centers, widths = tube.center(grid).T.copy(), tube.width(grid).T.copy()  # (G, m)
+    T, idx, run_pattern = _disturbance_tables(disturbances, grid, m)
+    outward_all = np.array([d.model == "outward" for d in disturbances])
+    bound_all = np.array([d.bound if d.model == "outward" else (0.0,) * m for d in disturbances], dtype=float)
+
+    exit_t = np.full(R, np.nan)
+    exit_axis = np.full(R, -1, dtype=int)
+    exit_e = np.full(R, np.nan)
+    max_e = np.full((R, m), -np.inf)
+    max_e_step = np.zeros(R)
+    max_u = np.full((R, m), -np.inf)
+    n_samples = np.zeros(R, dtype=int)
+    final_x = np.tile(x0, (R, 1))
+    samples: list[tuple] = []  # (k, ids, x, u, e) per controller sample when recording
+    events: list[list[dict]] = [[] for _ in range(R)]
+    pad = np.zeros((1, 2 * sub + 1, n - m))  # the disturbance acts on the outputs only
+
+    # Working set: the runs still inside the tube, and their running max |e| over steps.
+    ids = np.arange(R)
+    x = np.tile(x0, (R, 1))
+    worst_step = np.zeros(R)
+    T_a, pat_a, out_a, b_a = T, run_pattern, outward_all, bound_all
+
+    def retire(mask, t, e_rows, x_rows):
+        """Record the exits of the working-set rows in ``mask``; return the rows kept."""
+        nonlocal ids, T_a, pat_a, out_a, b_a, worst_step
+        axis = np.argmax(~(np.abs(e_rows[mask]) < 1.0), axis=1)  # the first axis that left
+        gone = ids[mask]
+        exit_t[gone] = t
+        exit_axis[gone] = axis
+        exit_e[gone] = _clip_e(e_rows[mask][np.arange(axis.size), axis])
+        final_x[gone] = x_rows[mask]
+        max_e_step[gone] = worst_step[mask]
+        for r in gone:
+            events[r].append({"t": float(t), "axis": int(exit_axis[r]), "kind": str(EventKind.TUBE_EXIT),
+                              "e": float(exit_e[r])})
+        keep = ~mask
+        ids, T_a, pat_a, out_a, b_a, worst_step = ids[keep], T_a[keep], pat_a[keep], out_a[keep], b_a[keep], worst_step[keep]
+        return keep
+
+    for k in range(n_ctrl + 1):
+        if ids.size == 0:
+            break
+        i0 = 2 * k * sub
+        t_k = k * options.control_period
+        e = (system.output(x) - centers[i0]) / widths[i0]
+        bad = ~np.all(np.abs(e) < 1.0, axis=1)
+        if bad.any():
+            keep = retire(bad, t_k, e, x)
+            x, e = x[keep], e[keep]
+            if ids.size == 0:
+                break
+        u = controller.command(e)
+        max_e[ids] = np.maximum(max_e[ids], np.abs(e))
+        max_u[ids] = np.maximum(max_u[ids], np.abs(u))
+        n_samples[ids] += 1
+        if record:
+            samples.append((k, ids.copy(), x.copy(), u, e))
+        if k == n_ctrl:
+            break
+        # The disturbance over this control period for the working set: (A, 2 sub + 1, m).
+        D = T_a[np.arange(ids.size)[:, None], idx[:, i0: i0 + 2 * sub + 1][pat_a]]
+        out_rows = np.flatnonzero(out_a)
+        b_out = b_a[out_rows]
+        held = system.held_rate(x, u) if out_rows.size == 0 else None
+        if held is not None:
+            D = np.concatenate([D, np.broadcast_to(pad, (D.shape[0],) + pad.shape[1:])], axis=2) if n > m else D
+
+        def rate(xs, j, gi):
+            """``xdot`` at one RK4 stage; the ``outward`` rows push +-d_up away from the centre
+            at the stage's own output."""
+            if held is not None:
+                return held + D[:, j]
+            d = D[:, j]
+            if out_rows.size:
+                d = d.copy()
+                d[out_rows] = np.where(system.output(xs[out_rows]) >= centers[gi], b_out, -b_out)
+            return system.derivative(xs, u, d)
+
+        for s in range(sub):
+            j = 2 * s
+            gi = i0 + j
+            k1 = rate(x, j, gi)
+            k2 = rate(x + half * k1, j + 1, gi + 1)
+            k3 = rate(x + half * k2, j + 1, gi + 1)
+            k4 = rate(x + h * k3, j + 2, gi + 2)
+            x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            e_s = (system.output(x) - centers[gi + 2]) / widths[gi + 2]
+            step_max = np.abs(e_s).max(axis=1)
+            np.maximum(worst_step, np.fmin(step_max, E_CLIP), out=worst_step)
+            if not np.all(step_max < 1.0):  # also catches NaN
+                keep = retire(~(step_max < 1.0), (gi + 2) * half, e_s, x)
+                x, u, D = x[keep], u[keep], D[keep]
+                if held is not None:
+                    held = held[keep]
+                out_rows = np.flatnonzero(out_a)
+                b_out = b_a[out_rows]
+                if ids.size == 0:
+                    break
+        if ids.size == 0:
+            break
+    max_e_step[ids] = worst_step
+    completed = np.zeros(R, dtype=bool)
+    completed[ids] = True
+    final_x[ids] = x
+    max_e[n_samples == 0] = np.nan
+    max_u[n_samples == 0] = np.nan
+    logs = _logs(samples, events, R, system, centers, widths, sub, options, controller) if record else None
+    return BatchResult(completed, exit_t, exit_axis, exit_e, max_e, max_e_step, max_u, n_samples, final_x, logs)
+
+
+def _logs(samples, events, R, system, centers, widths, sub, options, controller) -> list[SimulationLog]:
+    m, n = system.n_output, system.n_state
+    rows: list[dict[str, list]] = [{"t": [], "x": [], "u": [], "e": [], "k": []} for _ in range(R)]
+    for k, ids, x, u, e in samples:
+        for row, r in enumerate(ids):
+            rows[r]["t"].append(k * options.control_period)
+            rows[r]["k"].append(k)
+            rows[r]["x"].append(x[row])
+            rows[r]["u"].append(u[row])
+            rows[r]["e"].append(e[row])
+    out = []
+    for r in range(R):
+        grid_i = np.array([2 * k * sub for k in rows[r]["k"]], dtype=int)
+        x = np.array(rows[r]["x"]).reshape(-1, n)
+        out.append(SimulationLog(
+            t=np.array(rows[r]["t"], dtype=float),
+            x=x,
+            y=np.asarray(system.output(x)).reshape(-1, m),
+            u=np.array(rows[r]["u"]).reshape(-1, m),
+            e=np.array(rows[r]["e"]).reshape(-1, m),
+            c=centers[grid_i].reshape(-1, m),
+            w=widths[grid_i].reshape(-1, m),
+            events=events[r],
+            saturated=controller.saturated,
+        ))
+    return out
+
+
+def simulate(tube, controller: PPController, options: SimulationOptions, *, system=None) -> SimulationLog:
+    """Track ``tube`` with ``controller`` from ``options.initial_state`` over ``[0, t_c]``:
+    one recorded run of :func:`simulate_batch` with ``options.disturbance``."""
+    return simulate_batch(tube, controller, options, [options.disturbance], system=system, record=True).logs[0]
