@@ -42,10 +42,10 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 import yaml
+
 from stt.options import ProposedOptions
 from stt.scenario import Scenario
 from stt.simulator import SimulationOptions, simulate
-
 from stt.synthesis import synthesizer_for
 from stt.task import system_bounds_from_config, task_from_config
 

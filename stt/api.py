@@ -132,5 +132,5 @@ def tabulate(logs: Mapping[str, Any], *, csv=None, tex=None):
         from .atomic import atomic_write_text
         from .report import table_tex
 
-        atomic_write_text(tex, table_tex(table))
+        atomic_write_text(tex, table_tex(table, methods=list(logs)))
     return table

@@ -150,111 +150,112 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
     grid = np.arange(2 * n_ctrl * sub + 1) * half
     centers, widths = tube.center(grid).T.copy(), tube.width(grid).T.copy()  # (G, m)
     T, idx, run_pattern = _disturbance_tables(disturbances, grid, m)
+    if n > m:  # the disturbance acts on the outputs only
+        T = np.concatenate([T, np.zeros(T.shape[:2] + (n - m,))], axis=2)
     outward_all = np.array([d.model == "outward" for d in disturbances])
     bound_all = np.array([d.bound if d.model == "outward" else (0.0,) * m for d in disturbances], dtype=float)
 
     exit_t = np.full(R, np.nan)
     exit_axis = np.full(R, -1, dtype=int)
     exit_e = np.full(R, np.nan)
-    max_e = np.full((R, m), -np.inf)
+    max_e = np.full((R, m), np.nan)
     max_e_step = np.zeros(R)
-    max_u = np.full((R, m), -np.inf)
+    max_u = np.full((R, m), np.nan)
     n_samples = np.zeros(R, dtype=int)
     final_x = np.tile(x0, (R, 1))
     samples: list[tuple] = []  # (k, ids, x, u, e) per controller sample when recording
     events: list[list[dict]] = [[] for _ in range(R)]
-    pad = np.zeros((1, 2 * sub + 1, n - m))  # the disturbance acts on the outputs only
 
-    # Working set: the runs still inside the tube, and their running max |e| over steps.
+    # The working set: the runs still inside the tube, with their running statistics
+    # (written back to the per-run arrays when a run leaves and at the end).
     ids = np.arange(R)
     x = np.tile(x0, (R, 1))
-    worst_step = np.zeros(R)
+    w_step, w_e, w_u, w_n = np.zeros(R), np.full((R, m), -np.inf), np.full((R, m), -np.inf), np.zeros(R, dtype=int)
     T_a, pat_a, out_a, b_a = T, run_pattern, outward_all, bound_all
+    out_rows, b_out = np.flatnonzero(out_a), b_a[out_a]
+
+    def write_back(rows, mask):
+        max_e_step[rows] = w_step[mask]
+        n_samples[rows] = w_n[mask]
+        seen = w_n[mask] > 0
+        max_e[rows[seen]] = w_e[mask][seen]
+        max_u[rows[seen]] = w_u[mask][seen]
 
     def retire(mask, t, e_rows, x_rows):
         """Record the exits of the working-set rows in ``mask``; return the rows kept."""
-        nonlocal ids, T_a, pat_a, out_a, b_a, worst_step
+        nonlocal ids, T_a, pat_a, out_a, b_a, w_step, w_e, w_u, w_n, out_rows, b_out
         axis = np.argmax(~(np.abs(e_rows[mask]) < 1.0), axis=1)  # the first axis that left
         gone = ids[mask]
         exit_t[gone] = t
         exit_axis[gone] = axis
         exit_e[gone] = _clip_e(e_rows[mask][np.arange(axis.size), axis])
         final_x[gone] = x_rows[mask]
-        max_e_step[gone] = worst_step[mask]
+        write_back(gone, mask)
         for r in gone:
             events[r].append({"t": float(t), "axis": int(exit_axis[r]), "kind": str(EventKind.TUBE_EXIT),
                               "e": float(exit_e[r])})
         keep = ~mask
-        ids, T_a, pat_a, out_a, b_a, worst_step = ids[keep], T_a[keep], pat_a[keep], out_a[keep], b_a[keep], worst_step[keep]
+        ids, T_a, pat_a, out_a, b_a = ids[keep], T_a[keep], pat_a[keep], out_a[keep], b_a[keep]
+        w_step, w_e, w_u, w_n = w_step[keep], w_e[keep], w_u[keep], w_n[keep]
+        out_rows, b_out = np.flatnonzero(out_a), b_a[out_a]
         return keep
 
+    def rate(xs, u, d, held, gi):
+        """``xdot`` at one RK4 stage (``d``: the stage's disturbance, padded to ``n``); the
+        ``outward`` rows push +-d_up away from the centre at the stage's own output."""
+        if held is not None:
+            return held + d
+        d = d[:, :m]
+        if out_rows.size:
+            d = d.copy()
+            d[out_rows] = np.where(system.output(xs[out_rows]) >= centers[gi], b_out, -b_out)
+        return system.derivative(xs, u, d)
+
     for k in range(n_ctrl + 1):
-        if ids.size == 0:
-            break
         i0 = 2 * k * sub
-        t_k = k * options.control_period
         e = (system.output(x) - centers[i0]) / widths[i0]
-        bad = ~np.all(np.abs(e) < 1.0, axis=1)
-        if bad.any():
-            keep = retire(bad, t_k, e, x)
-            x, e = x[keep], e[keep]
+        abs_e = np.abs(e)
+        if not (abs_e < 1.0).all():
+            keep = retire(~(abs_e < 1.0).all(axis=1), k * options.control_period, e, x)
+            x, e, abs_e = x[keep], e[keep], abs_e[keep]
             if ids.size == 0:
                 break
         u = controller.command(e)
-        max_e[ids] = np.maximum(max_e[ids], np.abs(e))
-        max_u[ids] = np.maximum(max_u[ids], np.abs(u))
-        n_samples[ids] += 1
+        np.maximum(w_e, abs_e, out=w_e)
+        np.maximum(w_u, np.abs(u), out=w_u)
+        w_n += 1
         if record:
             samples.append((k, ids.copy(), x.copy(), u, e))
         if k == n_ctrl:
             break
-        # The disturbance over this control period for the working set: (A, 2 sub + 1, m).
+        # The disturbance over this control period for the working set: (A, 2 sub + 1, n).
         D = T_a[np.arange(ids.size)[:, None], idx[:, i0: i0 + 2 * sub + 1][pat_a]]
-        out_rows = np.flatnonzero(out_a)
-        b_out = b_a[out_rows]
         held = system.held_rate(x, u) if out_rows.size == 0 else None
-        if held is not None:
-            D = np.concatenate([D, np.broadcast_to(pad, (D.shape[0],) + pad.shape[1:])], axis=2) if n > m else D
-
-        def rate(xs, j, gi):
-            """``xdot`` at one RK4 stage; the ``outward`` rows push +-d_up away from the centre
-            at the stage's own output."""
-            if held is not None:
-                return held + D[:, j]
-            d = D[:, j]
-            if out_rows.size:
-                d = d.copy()
-                d[out_rows] = np.where(system.output(xs[out_rows]) >= centers[gi], b_out, -b_out)
-            return system.derivative(xs, u, d)
 
         for s in range(sub):
             j = 2 * s
             gi = i0 + j
-            k1 = rate(x, j, gi)
-            k2 = rate(x + half * k1, j + 1, gi + 1)
-            k3 = rate(x + half * k2, j + 1, gi + 1)
-            k4 = rate(x + h * k3, j + 2, gi + 2)
+            k1 = rate(x, u, D[:, j], held, gi)
+            k2 = rate(x + half * k1, u, D[:, j + 1], held, gi + 1)
+            k3 = rate(x + half * k2, u, D[:, j + 1], held, gi + 1)
+            k4 = rate(x + h * k3, u, D[:, j + 2], held, gi + 2)
             x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
             e_s = (system.output(x) - centers[gi + 2]) / widths[gi + 2]
             step_max = np.abs(e_s).max(axis=1)
-            np.maximum(worst_step, np.fmin(step_max, E_CLIP), out=worst_step)
-            if not np.all(step_max < 1.0):  # also catches NaN
+            np.maximum(w_step, np.fmin(step_max, E_CLIP), out=w_step)
+            if not (step_max < 1.0).all():  # also catches NaN
                 keep = retire(~(step_max < 1.0), (gi + 2) * half, e_s, x)
                 x, u, D = x[keep], u[keep], D[keep]
                 if held is not None:
                     held = held[keep]
-                out_rows = np.flatnonzero(out_a)
-                b_out = b_a[out_rows]
                 if ids.size == 0:
                     break
         if ids.size == 0:
             break
-    max_e_step[ids] = worst_step
+    write_back(ids, np.ones(ids.size, dtype=bool))
     completed = np.zeros(R, dtype=bool)
     completed[ids] = True
     final_x[ids] = x
-    max_e[n_samples == 0] = np.nan
-    max_u[n_samples == 0] = np.nan
     logs = _logs(samples, events, R, system, centers, widths, sub, options, controller) if record else None
     return BatchResult(completed, exit_t, exit_axis, exit_e, max_e, max_e_step, max_u, n_samples, final_x, logs)
 

@@ -108,10 +108,11 @@ def test_each_model_tracks_the_proposed_tube(paper_tube, variant):
 def _workflow(tmp_path, cfg: dict, *targets: str) -> Path:
     from workflow_helpers import copy_repo, snakemake
 
+    (tmp_path / "work").mkdir()
     work = copy_repo(tmp_path / "work")
     path = tmp_path / "variant.yaml"
     path.write_text(yaml.safe_dump(cfg))
-    snakemake(work, "-j2", "--configfile", str(path), *targets)
+    snakemake(work, "-j2", *targets, "--configfile", str(path))
     return work
 
 

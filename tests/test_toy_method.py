@@ -131,11 +131,12 @@ def test_the_toy_runs_through_the_cli(tmp_path):
 def test_the_toy_runs_through_the_workflow(tmp_path):
     from workflow_helpers import SNAKEMAKE, copy_repo
 
+    (tmp_path / "work").mkdir()
     work = copy_repo(tmp_path / "work")
     cfg = _config(tmp_path)
     targets = ["results/paper/effort.csv", "paper_figures/table.tex", "paper_figures/fig1.pdf",
                "results/paper/certificates/toy.json"]
-    proc = subprocess.run([str(SNAKEMAKE), "-j2", "--configfile", str(cfg), *targets], cwd=work, env=ENV,
+    proc = subprocess.run([str(SNAKEMAKE), "-j2", *targets, "--configfile", str(cfg)], cwd=work, env=ENV,
                           capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-4000:]
     table = pd.read_csv(work / "results/paper/effort.csv")

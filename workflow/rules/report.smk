@@ -50,6 +50,8 @@ rule latex_table:
         csv=f"{RESULTS}/effort.csv",
     output:
         tex=f"{FIGURES}/table.tex",
+    params:
+        methods=METHODS,
     conda:
         "../envs/stt.yaml"
     log:
