@@ -1,17 +1,22 @@
 """The ``stt`` command line: ``synthesize``, ``verify``, ``simulate``, ``table``, ``compare``.
 
 Exit codes: 0 success; 1 a result that does not hold (a failed certificate, an
-infeasible synthesis, a refused log); 2 bad input (config or arguments).
+infeasible synthesis, a refused log, a run that left its tube); 2 bad input (config,
+arguments, an unreadable path, an output that would overwrite an input). Every output
+path is checked (:func:`stt.inputs.check_outputs`) before anything is computed, and
+nothing is written when a command fails.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from pathlib import Path
 
 from .config import ConfigError, load_config
 from .errors import LogError, SynthesisError
+from .inputs import InputError, check_outputs
 
 __all__ = ["main"]
 
@@ -19,6 +24,7 @@ __all__ = ["main"]
 def _cmd_synthesize(args) -> int:
     from .pipeline import synthesize
 
+    check_outputs({"--out": args.out}, {"--config": args.config})
     cfg = load_config(args.config)
     stats = synthesize(cfg, args.method, args.out)
     keys = ("status", "iterations", "solve_time_s", "n_constraints")
@@ -29,6 +35,7 @@ def _cmd_synthesize(args) -> int:
 def _cmd_verify(args) -> int:
     from .pipeline import verify
 
+    check_outputs({"--out": args.out}, {"--config": args.config, "--tube": args.tube})
     cfg = load_config(args.config)
     cert = verify(cfg, args.tube, args.out)
     for name, cond in cert.conditions.items():
@@ -41,42 +48,67 @@ def _cmd_verify(args) -> int:
 def _cmd_simulate(args) -> int:
     from .pipeline import simulate_to_log
 
+    check_outputs({"--out": args.out}, {"--config": args.config, "--tube": args.tube})
     cfg = load_config(args.config)
     method = args.method or Path(args.tube).stem
     log = simulate_to_log(cfg, args.tube, args.out, method=method, saturated=args.saturated)
-    print(f"{method}: {len(log.t)} samples, status {log.status}, max|u| = {abs(log.u).max(axis=0).round(4).tolist()} -> {args.out}")
+    peak = abs(log.u).max(axis=0).round(4).tolist() if len(log.t) else "n/a (no sample)"
+    print(f"{method}: {len(log.t)} samples, status {log.status}, max|u| = {peak} -> {args.out}")
     for ev in log.events:
         print(f"event: {ev['kind']} at t={ev['t']:.4f}s axis {ev['axis']} (e={ev['e']:+.4f})")
-    return 0
+    # The log is written either way: a run that leaves its tube is a result, and it does not hold.
+    return 0 if log.status == "completed" else 1
 
 
 def _parse_logs(items) -> dict:
-    logs = {}
+    """``LABEL=PATH`` (or ``PATH``, labelled by its stem) -> ``{label: path}``; a label given
+    twice is refused with both paths (the second would silently replace the first)."""
+    logs: dict[str, str] = {}
     for item in items:
         if "=" in item:
             name, path = item.split("=", 1)
         else:
             name, path = Path(item).stem, item
+        if not name:
+            raise InputError(item, "empty label (use LABEL=LOG.mcap)")
+        if name in logs:
+            raise InputError(path, f"label {name!r} is given twice ({logs[name]} and {path}); label each log uniquely with LABEL=LOG.mcap")
         logs[name] = path
     return logs
 
 
+def _distinct_logs(paths) -> None:
+    from .inputs import same_file
+
+    for i, a in enumerate(paths):
+        for b in paths[i + 1 :]:
+            if same_file(Path(a), Path(b)):
+                raise InputError(b, f"the same log is given twice ({a} and {b})")
+
+
 def _cmd_table(args) -> int:
-    from .pipeline import effort
+    from .atomic import atomic_path
+    from .effort import effort_table, effort_csv_text
+    from .report import table_tex
 
-    table = effort(_parse_logs(args.logs), args.csv)
+    logs = _parse_logs(args.logs)
+    check_outputs({"--csv": args.csv, "--tex": args.tex}, {f"log {k}": v for k, v in logs.items()})
+    # All or nothing: every output is computed before the first one is written.
+    table = effort_table(logs)
+    texts = {args.csv: effort_csv_text(table)}
     if args.tex:
-        from .atomic import atomic_write_text
-        from .report import table_tex
-
-        atomic_write_text(args.tex, table_tex(table))
-    print(table.to_string(index=False))
+        texts[args.tex] = table_tex(table, methods=list(logs))
+    with contextlib.ExitStack() as stack:
+        for path, text in texts.items():
+            stack.enter_context(atomic_path(path)).write_text(text, encoding="utf-8")
+    print(table.to_string(index=False, na_rep=""))
     return 0
 
 
 def _cmd_compare(args) -> int:
     from .compare import compare_logs, format_comparison
 
+    _distinct_logs(args.logs)
     result = compare_logs(args.logs)
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
@@ -131,8 +163,12 @@ def main(argv=None) -> int:
     except (SynthesisError, LogError) as exc:
         print(f"stt {args.command}: error: {exc}", file=sys.stderr)
         return 1
-    except (ValueError, FileNotFoundError) as exc:
+    except (ValueError, InputError) as exc:
         print(f"stt {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # an output directory that cannot be created or written
+        where = exc.filename if exc.filename is not None else "a path"
+        print(f"stt {args.command}: error: {where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
 
 

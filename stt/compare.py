@@ -51,6 +51,8 @@ class Comparison:
 
 
 def _deviation(t0, y0, t1, y1) -> dict:
+    if len(t0) == 0 or len(t1) == 0:  # a zero-sample run: nothing to align
+        return {"max_deviation": float("nan"), "max_at_s": float("nan"), "rms_deviation": float("nan"), "overlap_s": 0.0}
     lo, hi = max(t0[0], t1[0]), min(t0[-1], t1[-1])
     mask = (t0 >= lo) & (t0 <= hi)
     if not mask.any():

@@ -82,6 +82,9 @@ def _describe(error: jsonschema.ValidationError) -> str:
     if error.validator == "required":
         missing = [r for r in error.validator_value if r not in error.instance]
         return f"{key_path(list(error.absolute_path) + [missing[0]])}: required key is missing"
+    if error.validator == "pattern" and where == "run":
+        return (f"run: {error.instance!r} is not a plain name: use letters, digits, '_', '-' and '.', "
+                "not starting with '.' (no '.', '..' or path separators)")
     if error.validator == "oneOf" and where.startswith("task.obstacles"):
         return f"{where}: an obstacle needs either lower and upper (a box) or A and b (a polytope)"
     return f"{where}: {error.message}"
@@ -115,7 +118,9 @@ def _semantic_checks(cfg: dict) -> None:
 
     task = task_from_config(cfg)
     m = task.m
-    system_bounds_from_config(cfg, m)
+    bounds = system_bounds_from_config(cfg, m)
+    if cfg.get("run") == "sweeps":
+        raise ValueError("run: 'sweeps' is taken by the sweeps' outputs (results/sweeps/); choose another name")
     controller_from_config(cfg, m)
     proposed_options_from_config(cfg)
     das = das_options_from_config(cfg)
@@ -124,6 +129,23 @@ def _semantic_checks(cfg: dict) -> None:
     if cfg["synthesis"]["proposed"]["sample_dt"] > task.t_c:
         raise ValueError("synthesis.proposed.sample_dt: exceeds task.t_c")
     sim = simulation_options_from_config(cfg, m)
+    period = sim.control_period
+    if period > task.t_c * (1 + 1e-12):
+        raise ValueError(f"simulation.control_period: {period} s exceeds task.t_c = {task.t_c} s (the run would have one sample)")
+    ratio = task.t_c / period
+    if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio):
+        raise ValueError(
+            f"simulation.control_period: {period} s does not divide task.t_c = {task.t_c} s "
+            f"({ratio:.6g} periods); the run would stop short of t_c without its last sample"
+        )
+    d_up = bounds.d_up
+    reach = sim.disturbance.sup_norm()
+    for i, (d, b) in enumerate(zip(reach, d_up)):
+        if d > b + 1e-12:
+            raise ValueError(
+                f"simulation.disturbance: |d_{i + 1}| reaches {d:g} above system.d_up[{i}] = {b:g}, the bound the tube "
+                "is synthesized for (Assumption 2); raise system.d_up or lower the disturbance"
+            )
     y_init = sim.initial_state[:m]
     if not task.start.contains_point(y_init):
         raise ValueError(f"simulation.initial_state: the output {list(y_init)} is not inside task.start_set")
@@ -136,11 +158,13 @@ def _semantic_checks(cfg: dict) -> None:
 
 def load_config(path, *, overrides: Mapping[str, Any] | None = None) -> dict:
     """Read a YAML config file, apply shallow ``overrides`` and validate it."""
+    from .inputs import InputError, read_text
+
     p = Path(path)
     try:
-        raw = yaml.safe_load(p.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"{p}: config file does not exist") from None
+        raw = yaml.safe_load(read_text(p, what="config file"))
+    except InputError as exc:
+        raise ConfigError(str(exc)) from None
     except yaml.YAMLError as exc:
         raise ConfigError(f"{p}: not valid YAML ({exc})") from None
     if not isinstance(raw, dict):

@@ -78,7 +78,7 @@ class PPController:
         per-call overhead on 2-vectors costs more than the arithmetic."""
         u, e = [], []
         for i, (yi, ci, wi) in enumerate(zip(y, center, width)):
-            ei = (float(yi) - float(ci)) / float(wi)
+            ei = (float(yi) - float(ci)) / float(wi) if wi > 0 else math.inf  # a tube with no interior
             if not abs(ei) < 1.0:
                 raise TubeExit(i, ei if math.isfinite(ei) else math.copysign(1e6, ei if not math.isnan(ei) else 1.0))
             eps = math.log((1.0 + ei) / (1.0 - ei))

@@ -334,12 +334,12 @@ class _Contents:
 
 
 def _read_bytes(path) -> bytes:
-    p = Path(path)
-    if not p.exists():
-        raise LogError(path, "does not exist")
-    if not p.is_file():
-        raise LogError(path, "is not a regular file")
-    data = p.read_bytes()
+    from .inputs import InputError, read_bytes
+
+    try:
+        data = read_bytes(path, what="log")
+    except InputError as exc:
+        raise LogError(path, exc.reason) from None
     if not data:
         raise LogError(path, "empty file (not an MCAP file)")
     if data[: len(_MAGIC)] != _MAGIC:

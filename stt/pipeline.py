@@ -84,6 +84,16 @@ def verify(cfg: Mapping[str, Any], tube_path, out):
     return cert
 
 
+def check_tube_for_task(tube, task, *, source) -> None:
+    """Refuse a tube made for another ``t_c`` (the run and its log would disagree on it)."""
+    import math
+
+    if not math.isclose(tube.t_c, float(task.t_c), rel_tol=1e-12, abs_tol=0.0):
+        raise ValueError(f"{source}: the tube's t_c = {tube.t_c} s differs from the config's task.t_c = {task.t_c} s")
+    if tube.m != task.m:
+        raise ValueError(f"{source}: the tube has {tube.m} axes, the config's task has {task.m}")
+
+
 def simulate_to_log(cfg: Mapping[str, Any], tube_path, out, *, method: str, saturated: bool = False):
     """Track the tube with the PPC and write the MCAP log ``out``.
 
@@ -95,6 +105,7 @@ def simulate_to_log(cfg: Mapping[str, Any], tube_path, out, *, method: str, satu
 
     tube = load_tube(tube_path)
     task = task_from_config(cfg)
+    check_tube_for_task(tube, task, source=tube_path)
     controller = controller_from_config(cfg, task.m, saturated=saturated)
     log = simulate(tube, controller, simulation_options_from_config(cfg, task.m))
     write_log(

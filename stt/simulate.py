@@ -145,7 +145,7 @@ def simulate(tube, controller: PPController, options: SimulationOptions, *, syst
             x = [a + (h / 6.0) * (b1 + 2.0 * b2 + 2.0 * b3 + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)]
             c, w = centers[i + 2], widths[i + 2]
             for axis in range(m):
-                e_axis = (x[axis] - c[axis]) / w[axis]
+                e_axis = (x[axis] - c[axis]) / w[axis] if w[axis] > 0 else math.inf  # no interior: outside
                 if not abs(e_axis) < 1.0:  # also catches NaN
                     e_axis = e_axis if math.isfinite(e_axis) else math.copysign(1e6, e_axis if not math.isnan(e_axis) else 1.0)
                     exit_event = {"t": (i + 2) * half, "axis": axis, "kind": "tube_exit", "e": max(-1e6, min(1e6, e_axis))}

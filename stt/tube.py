@@ -30,21 +30,49 @@ from .jsonsafe import json_safe
 __all__ = ["BernsteinTube", "MonomialBoundsTube", "Tube", "load_tube", "save_tube", "TUBE_FORMAT"]
 
 TUBE_FORMAT = "stt-tube/1"
+#: The largest polynomial degree a tube file may have: the schema's maximum of
+#: ``synthesis.proposed.degree``. Far beyond it the binomial coefficients of the
+#: Bernstein basis overflow a float.
+MAX_DEGREE = 30
+#: Points of [0, t_c] at which a loaded tube's half-width must be positive.
+_WIDTH_GRID = 2001
 
 
 def _matrix(value, name: str) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected one list of numbers per axis") from None
     if arr.ndim != 2 or arr.shape[1] < 1:
         raise ValueError(f"{name}: expected one list of coefficients per axis, got shape {arr.shape}")
+    if arr.shape[1] - 1 > MAX_DEGREE:
+        raise ValueError(f"{name}: degree {arr.shape[1] - 1} exceeds the largest supported degree {MAX_DEGREE}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name}: coefficients must be finite")
     return arr
 
 
 def _check_t_c(t_c) -> float:
-    if not (isinstance(t_c, (int, float)) and math.isfinite(t_c) and t_c > 0):
-        raise ValueError(f"t_c: must be a positive number, got {t_c!r}")
+    # bool is an int to Python; "t_c": true is not a time.
+    if isinstance(t_c, bool) or not (isinstance(t_c, (int, float)) and math.isfinite(t_c) and t_c > 0):
+        raise ValueError(f"t_c: must be a positive number of seconds, got {json.dumps(t_c) if t_c is None or isinstance(t_c, (bool, str)) else t_c!r}")
     return float(t_c)
+
+
+def _check_width(tube) -> None:
+    """``w(t) > 0``: a tube with no interior cannot be tracked (``e = (y - c) / w``).
+
+    Exact when every Bernstein control point of the width is positive (the curve lies
+    in their convex hull); otherwise decided on a grid of [0, t_c].
+    """
+    w_points = tube.bernstein_form()[1]
+    if np.all(w_points > 0):
+        return
+    t = np.linspace(0.0, tube.t_c, _WIDTH_GRID)
+    w = tube.width(t)
+    axis, k = np.unravel_index(int(np.argmin(w)), w.shape)
+    if w[axis, k] <= 0:
+        raise ValueError(f"width: the half-width must be > 0 for all t; it is {w[axis, k]:.6g} on axis {axis} at t = {t[k]:.6g} s")
 
 
 class _TubeBase:
@@ -91,6 +119,7 @@ class BernsteinTube(_TubeBase):
         object.__setattr__(self, "center_points", c)
         object.__setattr__(self, "width_points", w)
         object.__setattr__(self, "t_c", _check_t_c(self.t_c))
+        _check_width(self)
 
     @property
     def degree(self) -> int:
@@ -141,6 +170,7 @@ class MonomialBoundsTube(_TubeBase):
         object.__setattr__(self, "lower_coefficients", lo)
         object.__setattr__(self, "upper_coefficients", hi)
         object.__setattr__(self, "t_c", _check_t_c(self.t_c))
+        _check_width(self)
 
     @property
     def degree(self) -> int:
@@ -234,11 +264,13 @@ def tube_from_dict(doc: dict, *, source: str = "<dict>") -> Tube:
 
 def load_tube(path) -> Tube:
     """Read an ``stt-tube/1`` JSON file; errors name the path."""
+    from .inputs import read_text
+
     p = Path(path)
     try:
-        doc = json.loads(p.read_text())
-    except FileNotFoundError:
-        raise ValueError(f"{p}: tube file does not exist") from None
+        doc = json.loads(read_text(p, what="tube file"))
+    except RecursionError:
+        raise ValueError(f"{p}: not valid JSON (nested too deeply)") from None
     except json.JSONDecodeError as exc:
         raise ValueError(f"{p}: not valid JSON ({exc})") from None
     return tube_from_dict(doc, source=str(p))

@@ -34,9 +34,9 @@ definitions:
       - required: [A, b]
 properties:
   run:
-    description: results/<run>/ holds this run's outputs.
+    description: results/<run>/ holds this run's outputs; a plain name (no '.', '..' or separators).
     type: string
-    pattern: "^[A-Za-z0-9_.-]+$"
+    pattern: "^[A-Za-z0-9_-][A-Za-z0-9_.-]*$"
     default: paper
   methods:
     type: array
