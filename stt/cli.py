@@ -88,7 +88,7 @@ def _distinct_logs(paths) -> None:
 
 def _cmd_table(args) -> int:
     from .atomic import atomic_path
-    from .effort import effort_table, effort_csv_text
+    from .effort import effort_csv_text, effort_table
     from .report import table_tex
 
     logs = _parse_logs(args.logs)

@@ -40,7 +40,6 @@ import platform
 import struct
 import zlib
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, Mapping
 
 import mcap
