@@ -17,6 +17,9 @@ The method as its authors run it (docs/design.md section 3), mapped to code:
     robot at the tube centre (``X_init = (rho_L(0) + rho_U(0)) / 2``); imposing it the
     other way round lets both methods start from the same ``y(0)``;
   - target: at ``t = t_c`` the box lies in ``T``;
+  - workspace: at every sample the box lies in the workspace ``Y`` (``task.workspace``,
+    when given). The authors' code has no such constraint; we add it lazily
+    (:func:`synthesize_das`), so that Z3's pick is theirs whenever it stays inside;
   - avoid: at every sample the box is disjoint from every obstacle
     ``O = {x : A x <= b}`` (:func:`_box_outside`);
   - width: at every sample ``eta_min < gamma_U,i - gamma_L,i < eta_max`` per axis
@@ -233,6 +236,16 @@ def _constraints(task: Task, options: DasOptions, lower_vars: list, upper_vars: 
     return out, len(taus)
 
 
+def _workspace_constraints(task: Task, options: DasOptions, lower_vars: list, upper_vars: list) -> list[z3.BoolRef]:
+    """The box inside ``task.workspace`` at every sample (empty without a workspace)."""
+    if task.workspace is None:
+        return []
+    out: list[z3.BoolRef] = []
+    for tau in _sample_taus(task.t_c, options.sample_dt):
+        out += _box_inside([_poly_at(c, tau) for c in lower_vars], [_poly_at(c, tau) for c in upper_vars], task.workspace)
+    return out
+
+
 def _solver(options: DasOptions, ctx: z3.Context) -> z3.Solver:
     """A fresh single-threaded solver with a fixed seed and the time limit."""
     solver = z3.Solver(ctx=ctx)
@@ -265,10 +278,19 @@ def synthesize_das(task: Task, options: DasOptions) -> DasResult:
     lower_vars = _coefficient_vars("L", m, options.degree, ctx)
     upper_vars = _coefficient_vars("U", m, options.degree, ctx)
     constraints, n_samples = _constraints(task, options, lower_vars, upper_vars)
+    workspace = _workspace_constraints(task, options, lower_vars, upper_vars)
     solver = _solver(options, ctx)
     solver.add(constraints)
     t1 = time.perf_counter()
     status = str(solver.check())
+    # The workspace is a lazy constraint: added (and the problem re-solved) only when the
+    # first pick leaves it at a sample. Imposed up front it changes the search, and Z3
+    # then returns tubes the authors' code never would, even where their pick already
+    # stays inside; either way the returned tube satisfies every sampled constraint.
+    if status == "sat" and workspace and not all(z3.is_true(solver.model().eval(c)) for c in workspace):
+        solver.add(workspace)
+        constraints = constraints + workspace
+        status = str(solver.check())
     t2 = time.perf_counter()
     stats = _stats(options, status, len(constraints), n_samples, t1 - t0, t2 - t1)
     if status == "unsat":
@@ -315,6 +337,11 @@ def sampled_violations(tube: MonomialBoundsTube, task: Task, options: DasOptions
             out.append(f"{name}: box at t = {times[k]:g} not inside {box.name}")
     if np.any(np.abs((lower[:, 0] + upper[:, 0]) / 2 - np.array(task.y0)) > tol):
         out.append(f"start: box at t = 0 not centred on y(0) = {list(task.y0)}")
+    if task.workspace is not None:
+        ws_lo, ws_hi = np.array(task.workspace.lower)[:, None], np.array(task.workspace.upper)[:, None]
+        outside = np.flatnonzero(np.any(lower < ws_lo - tol, axis=0) | np.any(upper > ws_hi + tol, axis=0))
+        if outside.size:
+            out.append(f"workspace: box at t = {times[outside[0]]:g} not inside the workspace")
     width = upper - lower
     for k, t in enumerate(times):
         if np.any(width[:, k] <= options.eta_min - tol) or np.any(width[:, k] >= options.eta_max + tol):

@@ -116,6 +116,51 @@ def test_item02_table_refuses_two_unlabelled_logs_with_one_stem(capsys, logs, tm
     assert code == 2 and str(twin) in err and str(logs["a"]) in err
 
 
+# -- 4: the workspace in the Das et al. baseline (the proposed NLP's half is in stt/synthesis.py) --
+
+
+def _das_case(degree: int, seed: int, obstacles=None):
+    import dataclasses
+
+    from stt.baseline import das_options_from_config
+    from stt.task import task_from_config
+
+    cfg = raw_config()
+    if obstacles is not None:
+        cfg["task"]["obstacles"] = obstacles
+    cfg["synthesis"]["das"].update(degree=degree, seed=seed)
+    cfg = validate_config(cfg)
+    task = task_from_config(cfg)
+    return task, dataclasses.replace(task, workspace=None), das_options_from_config(cfg)
+
+
+@pytest.mark.parametrize("degree, seed, obstacles", [(3, 0, []), (3, 0, None), (5, 1, None)])
+def test_item04_das_tube_stays_in_the_workspace_at_every_sample(degree, seed, obstacles):
+    from stt.baseline import sample_times, sampled_violations, synthesize_das
+
+    task, free_task, options = _das_case(degree, seed, obstacles)
+    free = synthesize_das(free_task, options).tube
+    # Without the workspace this pick leaves it (else the test would prove nothing).
+    assert any(v.startswith("workspace") for v in sampled_violations(free, task, options))
+    tube = synthesize_das(task, options).tube
+    assert sampled_violations(tube, task, options) == []
+    t = sample_times(task.t_c, options.sample_dt)
+    ws = task.workspace
+    assert (tube.lower(t).min(axis=1) >= [v - 1e-9 for v in ws.lower]).all()
+    assert (tube.upper(t).max(axis=1) <= [v + 1e-9 for v in ws.upper]).all()
+
+
+def test_item04_das_pick_is_unchanged_where_it_stays_in_the_workspace():
+    import numpy as np
+
+    from stt.baseline import synthesize_das
+
+    task, free_task, options = _das_case(5, 0)
+    a, b = synthesize_das(task, options).tube, synthesize_das(free_task, options).tube
+    assert np.array_equal(a.lower_coefficients, b.lower_coefficients)
+    assert np.array_equal(a.upper_coefficients, b.upper_coefficients)
+
+
 # -- 5: the tube's t_c against the config's -----------------------------------------------
 
 
