@@ -75,9 +75,17 @@ def paper_artifacts():
     out += list(all_logs().values())
     out += expand(f"{FIGURES}/{{name}}.{{ext}}", name=["fig1", "fig2"], ext=["pdf", "png"])
     out += [f"{FIGURES}/table.tex", f"{FIGURES}/reproduction.md"]
-    out += [f"{RESULTS}/robustness.csv", f"{RESULTS}/robustness_runs.csv"]
+    out += robustness_artifacts()
     out += claim_robustness_artifacts()
     return out
+
+
+def robustness_artifacts():
+    """The robustness study synthesizes and tracks proposed tubes: empty when `methods`
+    has no `proposed` (reproduction.md says it was skipped)."""
+    if "proposed" not in METHODS:
+        return []
+    return [f"{RESULTS}/robustness.csv", f"{RESULTS}/robustness_runs.csv"]
 
 
 def claim_robustness_artifacts():

@@ -50,6 +50,8 @@ rule latex_table:
         csv=f"{RESULTS}/effort.csv",
     output:
         tex=f"{FIGURES}/table.tex",
+    params:
+        methods=METHODS,
     conda:
         "../envs/stt.yaml"
     log:
@@ -63,9 +65,13 @@ rule reproduction_report:
     input:
         effort=f"{RESULTS}/effort.csv",
         replay=f"{RESULTS}/replay.csv",
-        robustness=f"{RESULTS}/robustness.csv",
-        claim_variants=f"{RESULTS}/claim_robustness.csv",
-        claim_summary=f"{RESULTS}/claim_robustness_summary.json",
+        # Studies that need the proposed method are absent with `methods: [das]`.
+        **({"robustness": f"{RESULTS}/robustness.csv"} if robustness_artifacts() else {}),
+        **(
+            {"claim_variants": f"{RESULTS}/claim_robustness.csv", "claim_summary": f"{RESULTS}/claim_robustness_summary.json"}
+            if claim_robustness_artifacts()
+            else {}
+        ),
         certificates=expand(f"{RESULTS}/certificates/{{method}}.json", method=METHODS),
         tubes=expand(f"{RESULTS}/tubes/{{method}}.json", method=METHODS),
         reference=config["reference"],

@@ -5,4 +5,4 @@ from stt.pipeline import logged
 from stt.report import table_tex
 
 with logged(snakemake.log[0]):
-    atomic_write_text(snakemake.output.tex, table_tex(pd.read_csv(snakemake.input.csv)))
+    atomic_write_text(snakemake.output.tex, table_tex(pd.read_csv(snakemake.input.csv), methods=snakemake.params.methods))
