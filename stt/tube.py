@@ -62,6 +62,9 @@ def _check_t_c(t_c) -> float:
 def _check_width(tube) -> None:
     """``w(t) > 0``: a tube with no interior cannot be tracked (``e = (y - c) / w``).
 
+    Checked where a tube enters from a file (:func:`tube_from_dict`), not in the
+    constructors: a solver's failed point is still built as a tube to report on it.
+
     Exact when every Bernstein control point of the width is positive (the curve lies
     in their convex hull); otherwise decided on a grid of [0, t_c].
     """
@@ -119,7 +122,6 @@ class BernsteinTube(_TubeBase):
         object.__setattr__(self, "center_points", c)
         object.__setattr__(self, "width_points", w)
         object.__setattr__(self, "t_c", _check_t_c(self.t_c))
-        _check_width(self)
 
     @property
     def degree(self) -> int:
@@ -170,7 +172,6 @@ class MonomialBoundsTube(_TubeBase):
         object.__setattr__(self, "lower_coefficients", lo)
         object.__setattr__(self, "upper_coefficients", hi)
         object.__setattr__(self, "t_c", _check_t_c(self.t_c))
-        _check_width(self)
 
     @property
     def degree(self) -> int:
@@ -247,19 +248,27 @@ def save_tube(tube: Tube, path, *, extra: dict | None = None) -> None:
 
 
 def tube_from_dict(doc: dict, *, source: str = "<dict>") -> Tube:
+    """The tube of an ``stt-tube/1`` document; refused (``ValueError`` naming ``source``)
+    unless it is well formed and its half-width is positive for all t."""
     if not isinstance(doc, dict) or doc.get("format") != TUBE_FORMAT:
         raise ValueError(f"{source}: not an {TUBE_FORMAT} document (format = {doc.get('format') if isinstance(doc, dict) else None!r})")
     kind = doc.get("kind")
+    if kind not in ("bernstein", "monomial_bounds"):
+        raise ValueError(f"{source}: unknown tube kind {kind!r} (expected 'bernstein' or 'monomial_bounds')")
     try:
+        stats = doc.get("stats") or {}
+        if not isinstance(stats, dict):
+            raise ValueError(f"stats: expected a mapping, got {type(stats).__name__}")
         if kind == "bernstein":
-            return BernsteinTube(doc["center"], doc["width"], doc["t_c"], stats=doc.get("stats") or {})
-        if kind == "monomial_bounds":
-            return MonomialBoundsTube(doc["lower"], doc["upper"], doc["t_c"], stats=doc.get("stats") or {})
+            tube: Tube = BernsteinTube(doc["center"], doc["width"], doc["t_c"], stats=stats)
+        else:
+            tube = MonomialBoundsTube(doc["lower"], doc["upper"], doc["t_c"], stats=stats)
+        _check_width(tube)
     except KeyError as exc:
         raise ValueError(f"{source}: missing field {exc.args[0]!r}") from None
     except ValueError as exc:
         raise ValueError(f"{source}: {exc}") from None
-    raise ValueError(f"{source}: unknown tube kind {kind!r} (expected 'bernstein' or 'monomial_bounds')")
+    return tube
 
 
 def load_tube(path) -> Tube:

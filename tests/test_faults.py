@@ -253,10 +253,12 @@ def test_item09_non_positive_widths_are_refused_at_load(capsys, files, width):
 
 
 def test_item09_das_tube_with_crossed_bounds_is_refused():
-    from stt.tube import MonomialBoundsTube
+    from stt.tube import tube_from_dict
 
-    with pytest.raises(ValueError, match="width"):
-        MonomialBoundsTube([[1.0, 0.0], [0.0, 0.0]], [[0.0, 0.0], [1.0, 0.0]], 7.5)
+    doc = {"format": "stt-tube/1", "kind": "monomial_bounds", "t_c": 7.5,
+           "lower": [[1.0, 0.0], [0.0, 0.0]], "upper": [[0.0, 0.0], [1.0, 0.0]]}
+    with pytest.raises(ValueError, match="das.json: width: .* axis 0"):
+        tube_from_dict(doc, source="das.json")
 
 
 # -- 10: symlink loops, directories, huge degrees -----------------------------------------
