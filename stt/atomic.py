@@ -7,20 +7,53 @@ place with :func:`os.replace`, which is atomic on POSIX file systems.
 from __future__ import annotations
 
 import contextlib
+import glob
 import os
+import socket
 import tempfile
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes"]
+__all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes", "remove_stale_temporaries"]
+
+
+def _owner_tag() -> str:
+    return f"{socket.gethostname()}-{os.getpid()}"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_stale_temporaries(dest: Path) -> None:
+    """Remove temporaries of ``dest`` left by a writer on this host that was killed
+    (SIGKILL leaves no chance to clean up); a live writer's temporary is kept."""
+    host = socket.gethostname()
+    for p in dest.parent.glob(f".{glob.escape(dest.name)}.*"):
+        owner = p.name[len(dest.name) + 2 :].split(".", 1)[0]
+        h, _, pid = owner.rpartition("-")
+        if h == host and pid.isdigit() and not _alive(int(pid)):
+            with contextlib.suppress(FileNotFoundError):
+                p.unlink()
 
 
 @contextlib.contextmanager
 def atomic_path(path, *, suffix: str | None = None) -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; on success it replaces ``path``, on error it is removed."""
+    """Yield a temporary path beside ``path``; on success it replaces ``path``, on error it is removed.
+
+    The temporary is named after its writer (host and process id), so that the next write
+    of ``path`` removes what a killed writer left behind.
+    """
     dest = Path(path)
     dest.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=suffix or dest.suffix or ".tmp", dir=dest.parent)
+    remove_stale_temporaries(dest)
+    fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.{_owner_tag()}.", suffix=suffix or dest.suffix or ".tmp", dir=dest.parent)
     os.close(fd)
     tmp_path = Path(tmp)
     try:

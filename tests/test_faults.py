@@ -385,6 +385,32 @@ def test_item14_disturbance_within_d_up_is_accepted():
     validate_config(cfg)
 
 
+def test_a_killed_writer_leaves_no_stale_temporary(tmp_path):
+    """A SIGKILLed write leaves its temporary; the next write of that file removes it
+    (the killed-run workflow test found one beside a rerun's log)."""
+    import signal
+    import subprocess
+    import sys
+
+    from stt.atomic import atomic_write_text
+
+    dest = tmp_path / "out.mcap"
+    code = ("import sys, time; from stt.atomic import atomic_path\n"
+            "with atomic_path(sys.argv[1]) as tmp:\n    tmp.write_bytes(b'half'); print('go', flush=True); time.sleep(60)\n")
+    proc = subprocess.Popen([sys.executable, "-c", code, str(dest)], stdout=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == "go"
+    live = [p.name for p in tmp_path.iterdir()]
+    assert len(live) == 1 and live[0].startswith(".out.mcap.")
+    atomic_write_text(tmp_path / "other.mcap", "x")  # another file's write keeps it
+    atomic_write_text(dest, "while it lives")  # a live writer's temporary is kept
+    assert live[0] in {p.name for p in tmp_path.iterdir()}
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    atomic_write_text(dest, "rerun")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["other.mcap", "out.mcap"]
+    assert dest.read_text() == "rerun"
+
+
 def test_tube_fixture_is_the_published_one():
     tube = BernsteinTube(published_doc()["center"], published_doc()["width"], 7.5)
     assert tube.degree == 7
