@@ -88,7 +88,7 @@ def check_outputs(outputs: Mapping[str, object], inputs: Mapping[str, object]) -
             raise InputError(p, f"{opt} is a directory; give a file name")
         for in_opt, q in ins.items():
             if same_file(p, q):
-                raise InputError(p, f"{opt} is the same file as the input {in_opt} {q}; refusing to overwrite an input")
+                raise InputError(p, f"{opt} is the same file as the input {q} ({in_opt}); refusing to overwrite an input")
     names = list(outs)
     for i, a in enumerate(names):
         for b in names[i + 1 :]:
