@@ -79,25 +79,48 @@ def _as_result(tube) -> MethodResult:
     return tube if isinstance(tube, MethodResult) else load_tube(tube)
 
 
-def certify(scenario: Scenario, tube, *, out=None):
+def certify(scenario: Scenario, tube, *, method: str | None = None, out=None):
     """All-t certificate (:func:`stt.certificate.certify`) of ``tube`` (a result of
     :func:`synthesize` or a tube file) against the scenario's task, bounds and ``u_max``,
-    with the width bound and ``alpha`` reading of the tube's method; with ``out``, JSON."""
+    with the width bound and ``alpha`` reading of the tube's method (its ``method`` block);
+    with ``out``, JSON.
+
+    ``method`` names the method whose reading (from the scenario's options) certifies a
+    tube that has no block, e.g. one written by hand or the paper's published tube; for a
+    tube that has one it must agree with it.
+    """
     from .certificate import certify as certify_tube
     from .certificate import save_certificate
 
     record = _as_result(tube)
+    where = tube if not isinstance(tube, MethodResult) else "the tube"
     block = record.method
-    if not (isinstance(block, dict) and {"name", "w_min", "alpha_mode"} <= set(block)):
-        where = tube if not isinstance(tube, MethodResult) else "the tube"
-        raise ValueError(f"{where}: no method block (name, w_min, alpha_mode) to certify with; "
-                         "write the tube with stt synthesize")
+    has_block = isinstance(block, dict) and {"name", "w_min", "alpha_mode"} <= set(block)
+    if method is not None:
+        if has_block and block["name"] != method:
+            raise ValueError(f"{where}: its method block says {block['name']!r}, not {method!r}")
+        if not has_block:
+            block = _method_block(method, scenario)
+    elif not has_block:
+        raise ValueError(f"{where}: no method block (name, w_min, alpha_mode) to certify with; name the method "
+                         f"whose width bound and actuator reading apply (--method, one of {', '.join(methods.names())})")
     bounds = scenario.require("bounds")
     cert = certify_tube(record.tube, scenario.task, w_min=float(block["w_min"]), u_max=list(scenario.require("u_max")),
                         alpha=bounds.alpha(block["alpha_mode"]).tolist(), beta=bounds.beta().tolist())
     if out is not None:
         save_certificate(cert, out)
     return cert
+
+
+def _check_tube_for_task(tube, task, *, source) -> None:
+    """Refuse a tube made for another ``t_c`` or output dimension (the run and its log would
+    disagree with the task)."""
+    import math
+
+    if not math.isclose(tube.t_c, float(task.t_c), rel_tol=1e-12, abs_tol=0.0):
+        raise ValueError(f"{source}: the tube's t_c = {tube.t_c} s differs from the config's task.t_c = {task.t_c} s")
+    if tube.m != task.m:
+        raise ValueError(f"{source}: the tube has {tube.m} axes, the config's task has {task.m}")
 
 
 def simulate(scenario: Scenario, tube, *, saturated: bool = False, method: str | None = None, out=None):
@@ -108,6 +131,7 @@ def simulate(scenario: Scenario, tube, *, saturated: bool = False, method: str |
 
     record = _as_result(tube)
     the_tube = record.tube
+    _check_tube_for_task(the_tube, scenario.task, source="the tube" if isinstance(tube, MethodResult) else tube)
     label = (record.method or {}).get("name") or (None if isinstance(tube, MethodResult) else Path(tube).stem)
     log = run(the_tube, scenario.controller_for(saturated=saturated), scenario.require("simulation"),
               system=scenario.require("system"))
@@ -122,15 +146,22 @@ def simulate(scenario: Scenario, tube, *, saturated: bool = False, method: str |
 
 def tabulate(logs: Mapping[str, Any], *, csv=None, tex=None):
     """The effort table (:mod:`stt.effort`) of the MCAP logs ``{label: path}``; with ``csv``
-    and ``tex``, also the CSV and the paper's LaTeX table. Returns the DataFrame."""
-    from .effort import effort_table, write_effort_csv
+    and ``tex``, also the CSV and the paper's LaTeX table (columns in the order of
+    ``logs``), all or nothing: both are computed before the first is written. Returns the
+    DataFrame."""
+    import contextlib
+
+    from .atomic import atomic_path
+    from .effort import effort_csv_text, effort_table
+    from .report import table_tex
 
     table = effort_table({k: str(Path(v)) for k, v in logs.items()})
+    texts = {}
     if csv is not None:
-        write_effort_csv(table, csv)
+        texts[csv] = effort_csv_text(table)
     if tex is not None:
-        from .atomic import atomic_write_text
-        from .report import table_tex
-
-        atomic_write_text(tex, table_tex(table, methods=list(logs)))
+        texts[tex] = table_tex(table, methods=list(logs))
+    with contextlib.ExitStack() as stack:
+        for path, text in texts.items():
+            stack.enter_context(atomic_path(path)).write_text(text, encoding="utf-8")
     return table

@@ -7,20 +7,54 @@ place with :func:`os.replace`, which is atomic on POSIX file systems.
 from __future__ import annotations
 
 import contextlib
+import glob
 import os
+import socket
 import tempfile
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes", "write_csv", "write_json", "FLOAT_FORMAT"]
+__all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes", "remove_stale_temporaries", "write_csv", "write_json",
+           "csv_text", "FLOAT_FORMAT"]
+
+
+def _owner_tag() -> str:
+    return f"{socket.gethostname()}-{os.getpid()}"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_stale_temporaries(dest: Path) -> None:
+    """Remove temporaries of ``dest`` left by a writer on this host that was killed
+    (SIGKILL leaves no chance to clean up); a live writer's temporary is kept."""
+    host = socket.gethostname()
+    for p in dest.parent.glob(f".{glob.escape(dest.name)}.*"):
+        owner = p.name[len(dest.name) + 2 :].split(".", 1)[0]
+        h, _, pid = owner.rpartition("-")
+        if h == host and pid.isdigit() and not _alive(int(pid)):
+            with contextlib.suppress(FileNotFoundError):
+                p.unlink()
 
 
 @contextlib.contextmanager
 def atomic_path(path, *, suffix: str | None = None) -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; on success it replaces ``path``, on error it is removed."""
+    """Yield a temporary path beside ``path``; on success it replaces ``path``, on error it is removed.
+
+    The temporary is named after its writer (host and process id), so that the next write
+    of ``path`` removes what a killed writer left behind.
+    """
     dest = Path(path)
     dest.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=suffix or dest.suffix or ".tmp", dir=dest.parent)
+    remove_stale_temporaries(dest)
+    fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.{_owner_tag()}.", suffix=suffix or dest.suffix or ".tmp", dir=dest.parent)
     os.close(fd)
     tmp_path = Path(tmp)
     try:
@@ -46,10 +80,15 @@ def atomic_write_text(path, text: str) -> None:
 FLOAT_FORMAT = "%.9g"
 
 
+def csv_text(table) -> str:
+    """A pandas table as CSV text: :data:`FLOAT_FORMAT`, ``\\n`` line ends, missing values
+    as empty cells, no index."""
+    return table.to_csv(index=False, float_format=FLOAT_FORMAT, na_rep="", lineterminator="\n")
+
+
 def write_csv(table, path) -> None:
-    """A pandas table as CSV: :data:`FLOAT_FORMAT`, ``\\n`` line ends, missing values as
-    empty cells, no index; written atomically."""
-    atomic_write_text(path, table.to_csv(index=False, float_format=FLOAT_FORMAT, na_rep="", lineterminator="\n"))
+    """:func:`csv_text` of a pandas table, written atomically."""
+    atomic_write_text(path, csv_text(table))
 
 
 def write_json(path, doc, *, sort_keys: bool = True) -> None:

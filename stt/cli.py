@@ -1,7 +1,10 @@
 """The ``stt`` command line: ``synthesize``, ``verify``, ``simulate``, ``table``, ``compare``.
 
 Exit codes: 0 success; 1 a result that does not hold (a failed certificate, an
-infeasible synthesis, a refused log); 2 bad input (config or arguments).
+infeasible synthesis, a refused log, a run that left its tube); 2 bad input (config,
+arguments, an unreadable path, an output that would overwrite an input). Every output
+path is checked (:func:`stt.inputs.check_outputs`) before anything is computed, and
+nothing is written when a command fails.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ from pathlib import Path
 from . import methods
 from .config import ConfigError
 from .errors import LogError, SynthesisError
+from .inputs import InputError, check_outputs
 
 __all__ = ["main"]
 
@@ -26,6 +30,7 @@ def _scenario(args):
 def _cmd_synthesize(args) -> int:
     from .api import synthesize
 
+    check_outputs({"--out": args.out}, {"--config": args.config})
     stats = synthesize(_scenario(args), method=args.method, out=args.out).stats
     keys = ("status", "iterations", "solve_time_s", "n_constraints")
     print(f"{args.method}: wrote {args.out} (" + ", ".join(f"{k}={stats[k]}" for k in keys if k in stats) + ")")
@@ -35,7 +40,8 @@ def _cmd_synthesize(args) -> int:
 def _cmd_verify(args) -> int:
     from .api import certify
 
-    cert = certify(_scenario(args), args.tube, out=args.out)
+    check_outputs({"--out": args.out}, {"--config": args.config, "--tube": args.tube})
+    cert = certify(_scenario(args), args.tube, method=args.method, out=args.out)
     for name, cond in cert.conditions.items():
         mark = "pass" if cond.passed else "FAIL"
         print(f"{mark:4s}  {name:24s} worst={cond.worst:+.6g}" + (f" at t={cond.when_s:.4f}s" if cond.when_s is not None else ""))
@@ -46,36 +52,57 @@ def _cmd_verify(args) -> int:
 def _cmd_simulate(args) -> int:
     from .api import simulate
 
+    check_outputs({"--out": args.out}, {"--config": args.config, "--tube": args.tube})
     method = args.method or Path(args.tube).stem
     log = simulate(_scenario(args), args.tube, saturated=args.saturated, method=method, out=args.out)
-    print(f"{method}: {len(log.t)} samples, status {log.status}, max|u| = {abs(log.u).max(axis=0).round(4).tolist()} -> {args.out}")
+    peak = abs(log.u).max(axis=0).round(4).tolist() if len(log.t) else "n/a (no sample)"
+    print(f"{method}: {len(log.t)} samples, status {log.status}, max|u| = {peak} -> {args.out}")
     for ev in log.events:
         print(f"event: {ev['kind']} at t={ev['t']:.4f}s axis {ev['axis']} (e={ev['e']:+.4f})")
-    return 0
+    # The log is written either way: a run that leaves its tube is a result, and it does not hold.
+    return 0 if log.status == "completed" else 1
 
 
 def _parse_logs(items) -> dict:
-    logs = {}
+    """``LABEL=PATH`` (or ``PATH``, labelled by its stem) -> ``{label: path}``; a label given
+    twice is refused with both paths (the second would silently replace the first)."""
+    logs: dict[str, str] = {}
     for item in items:
         if "=" in item:
             name, path = item.split("=", 1)
         else:
             name, path = Path(item).stem, item
+        if not name:
+            raise InputError(item, "empty label (use LABEL=LOG.mcap)")
+        if name in logs:
+            raise InputError(path, f"label {name!r} is given twice ({logs[name]} and {path}); label each log uniquely with LABEL=LOG.mcap")
         logs[name] = path
     return logs
+
+
+def _distinct_logs(paths) -> None:
+    from .inputs import same_file
+
+    for i, a in enumerate(paths):
+        for b in paths[i + 1 :]:
+            if same_file(Path(a), Path(b)):
+                raise InputError(b, f"the same log is given twice ({a} and {b})")
 
 
 def _cmd_table(args) -> int:
     from .api import tabulate
 
-    table = tabulate(_parse_logs(args.logs), csv=args.csv, tex=args.tex)
-    print(table.to_string(index=False))
+    logs = _parse_logs(args.logs)
+    check_outputs({"--csv": args.csv, "--tex": args.tex}, {f"log {k}": v for k, v in logs.items()})
+    table = tabulate(logs, csv=args.csv, tex=args.tex)
+    print(table.to_string(index=False, na_rep=""))
     return 0
 
 
 def _cmd_compare(args) -> int:
     from .compare import compare_logs, format_comparison
 
+    _distinct_logs(args.logs)
     result = compare_logs(args.logs)
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
@@ -98,6 +125,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", required=True)
     p.add_argument("--tube", required=True, help="stt-tube/1 JSON")
     p.add_argument("--out", required=True, help="certificate JSON to write")
+    p.add_argument("--method", choices=methods.names(),
+                   help="certify with this method's width bound and actuator reading (for a tube file without a method block)")
     p.set_defaults(func=_cmd_verify)
 
     p = sub.add_parser("simulate", help="track a tube with the PPC and write an MCAP log", description="Simulate the PPC on the config's system model (system.model).")
@@ -131,8 +160,12 @@ def main(argv=None) -> int:
     except (SynthesisError, LogError) as exc:
         print(f"stt {args.command}: error: {exc}", file=sys.stderr)
         return 1
-    except (ValueError, FileNotFoundError) as exc:
+    except (ValueError, InputError) as exc:
         print(f"stt {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # an output directory that cannot be created or written
+        where = exc.filename if exc.filename is not None else "a path"
+        print(f"stt {args.command}: error: {where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
 
 

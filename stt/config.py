@@ -120,6 +120,9 @@ def _describe(error: jsonschema.ValidationError) -> str:
     if error.validator == "required":
         missing = [r for r in error.validator_value if r not in error.instance]
         return f"{key_path(list(error.absolute_path) + [missing[0]])}: required key is missing"
+    if error.validator == "pattern" and where == "run":
+        return (f"run: {error.instance!r} is not a plain name: use letters, digits, '_', '-' and '.', "
+                "not starting with '.' (no '.', '..' or path separators)")
     if error.validator == "oneOf" and where.startswith("task.obstacles"):
         return f"{where}: an obstacle needs either lower and upper (a box) or A and b (a polytope)"
     return f"{where}: {error.message}"
@@ -147,17 +150,42 @@ def validate_config(config: Mapping[str, Any], *, source: str = "config") -> dic
 def _semantic_checks(cfg: dict) -> None:
     from .scenario import Scenario
 
-    Scenario.from_config(cfg)
+    if cfg.get("run") == "sweeps":
+        raise ValueError("run: 'sweeps' is taken by the sweeps' outputs (results/sweeps/); choose another name")
+    scenario = Scenario.from_config(cfg)
+    _run_checks(scenario)
+
+
+def _run_checks(scenario) -> None:
+    """What a user's run must satisfy beyond building its scenario (the robustness study's
+    variants, built from a checked config, need not)."""
+    period, t_c = scenario.simulation.control_period, scenario.task.t_c
+    if period > t_c * (1 + 1e-12):
+        raise ValueError(f"simulation.control_period: {period} s exceeds task.t_c = {t_c} s (the run would have one sample)")
+    ratio = t_c / period
+    if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio):
+        raise ValueError(
+            f"simulation.control_period: {period} s does not divide task.t_c = {t_c} s "
+            f"({ratio:.6g} periods); the run would stop short of t_c without its last sample"
+        )
+    for i, (d, b) in enumerate(zip(scenario.simulation.disturbance.sup_norm(), scenario.bounds.d_up)):
+        if d > b + 1e-12:
+            raise ValueError(
+                f"simulation.disturbance: |d_{i + 1}| reaches {d:g} above system.d_up[{i}] = {b:g}, the bound "
+                "the tube is synthesized for (Assumption 2); raise system.d_up or lower the disturbance"
+            )
 
 
 def load_config(path, *, overrides: Mapping[str, Any] | None = None) -> dict:
     """Read a YAML config file, apply ``overrides`` (``{dotted key: value}``,
     :func:`stt.overrides.apply`) and validate it."""
+    from .inputs import InputError, read_text
+
     p = Path(path)
     try:
-        raw = yaml.safe_load(p.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"{p}: config file does not exist") from None
+        raw = yaml.safe_load(read_text(p, what="config file"))
+    except InputError as exc:
+        raise ConfigError(str(exc)) from None
     except yaml.YAMLError as exc:
         raise ConfigError(f"{p}: not valid YAML ({exc})") from None
     if not isinstance(raw, dict):

@@ -82,6 +82,16 @@ class Disturbance:
                 values[key] = float(v)
         return cls(model, m=m, **values)
 
+    def sup_norm(self) -> np.ndarray:
+        """Per-axis bound ``sup_t |d_i(t)|`` of this model (checked against ``system.d_up``)."""
+        if self.model == "constant":
+            return np.abs(np.array(self.value_))
+        if self.model == "sinusoid":
+            return np.abs(np.array(self.amplitude))
+        if self.model in ("random", "outward"):
+            return np.array(self.bound)
+        return np.zeros(self.m)
+
     def random_table(self, t_end: float) -> np.ndarray:
         """The seeded piecewise-constant samples, one row per hold interval."""
         n = int(math.ceil(t_end / self.hold_s)) + 2

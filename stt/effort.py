@@ -8,7 +8,8 @@ Per run and per input ``u_i`` (one row each), over the logged controller samples
   number of samples, i.e. with the control period);
 * ``int_sq_dt`` -- ``integral u_i^2 dt`` of the zero-order-held command,
   ``sum_{k < N-1} u_i(t_k)^2 (t_{k+1} - t_k)``, which does not depend on the period;
-* ``status`` -- ``completed`` or ``tube_exit`` (then the numbers cover the run up to the exit);
+* ``status`` -- ``completed`` or ``tube_exit`` (then the numbers cover the run up to the exit;
+  a run that leaves at t = 0 has ``samples = 0`` and empty figures);
 * ``samples`` -- ``N``.
 
 :func:`effort_rows` is the only place these are computed: the effort table, ``stt
@@ -25,7 +26,7 @@ import numpy as np
 
 from .records import quantized_times
 
-__all__ = ["EFFORT_COLUMNS", "effort_rows", "effort_of", "peaks", "effort_table", "write_effort_csv"]
+__all__ = ["EFFORT_COLUMNS", "effort_rows", "effort_of", "peaks", "effort_table", "effort_csv_text", "write_effort_csv"]
 
 EFFORT_COLUMNS = ["method", "input", "u_min", "u_max", "sum_sq", "int_sq_dt", "status", "samples"]
 
@@ -33,19 +34,24 @@ EFFORT_COLUMNS = ["method", "input", "u_min", "u_max", "sum_sq", "int_sq_dt", "s
 def effort_rows(t, u, *, method: str, status: str) -> list[dict]:
     """Effort figures of one run: sample times ``t`` (N,) in seconds and inputs ``u`` (N, m)."""
     t = np.asarray(t, dtype=float)
-    u = np.asarray(u, dtype=float).reshape(t.size, -1)
+    u = np.asarray(u, dtype=float)
+    if u.ndim == 1:
+        u = u.reshape(t.size, -1)
     held = np.diff(t)
     rows = []
+    nan = float("nan")
     for i in range(u.shape[1]):
         v = u[:, i]
+        # A zero-sample run (the robot starts outside its tube) has no figures: empty
+        # cells, not a sum of 0 that would read as "no effort".
         rows.append(
             {
                 "method": method,
                 "input": f"u{i + 1}",
-                "u_min": float(v.min()) if v.size else float("nan"),
-                "u_max": float(v.max()) if v.size else float("nan"),
-                "sum_sq": float(np.sum(v**2)),
-                "int_sq_dt": float(np.sum(v[:-1] ** 2 * held)) if v.size > 1 else 0.0,
+                "u_min": float(v.min()) if v.size else nan,
+                "u_max": float(v.max()) if v.size else nan,
+                "sum_sq": float(np.sum(v**2)) if v.size else nan,
+                "int_sq_dt": (float(np.sum(v[:-1] ** 2 * held)) if v.size > 1 else 0.0) if v.size else nan,
                 "status": str(status),
                 "samples": int(v.size),
             }
@@ -75,6 +81,14 @@ def effort_table(logs: Mapping[str, str]):
         log, _ = read_log(path)  # one validated pass over the file
         rows.extend(effort_of(log, method=method))
     return pd.DataFrame(rows, columns=EFFORT_COLUMNS)
+
+
+def effort_csv_text(table) -> str:
+    """The effort table as CSV text (:func:`stt.atomic.csv_text`: one float format; a figure
+    a run has no sample for is an empty cell)."""
+    from .atomic import csv_text
+
+    return csv_text(table)
 
 
 def write_effort_csv(table, path) -> None:

@@ -211,47 +211,49 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
             d[out_rows] = np.where(system.output(xs[out_rows]) >= centers[gi], b_out, -b_out)
         return system.derivative(xs, u, d)
 
-    for k in range(n_ctrl + 1):
-        i0 = 2 * k * sub
-        e = (system.output(x) - centers[i0]) / widths[i0]
-        abs_e = np.abs(e)
-        if not (abs_e < 1.0).all():
-            keep = retire(~(abs_e < 1.0).all(axis=1), k * options.control_period, e, x)
-            x, e, abs_e = x[keep], e[keep], abs_e[keep]
-            if ids.size == 0:
-                break
-        u = controller.command(e)
-        np.maximum(w_e, abs_e, out=w_e)
-        np.maximum(w_u, np.abs(u), out=w_u)
-        w_n += 1
-        if record:
-            samples.append((k, ids.copy(), x.copy(), u, e))
-        if k == n_ctrl:
-            break
-        # The disturbance over this control period for the working set: (A, 2 sub + 1, n).
-        D = T_a[np.arange(ids.size)[:, None], idx[:, i0: i0 + 2 * sub + 1][pat_a]]
-        held = system.held_rate(x, u) if out_rows.size == 0 else None
-
-        for s in range(sub):
-            j = 2 * s
-            gi = i0 + j
-            k1 = rate(x, u, D[:, j], held, gi)
-            k2 = rate(x + half * k1, u, D[:, j + 1], held, gi + 1)
-            k3 = rate(x + half * k2, u, D[:, j + 1], held, gi + 1)
-            k4 = rate(x + h * k3, u, D[:, j + 2], held, gi + 2)
-            x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-            e_s = (system.output(x) - centers[gi + 2]) / widths[gi + 2]
-            step_max = np.abs(e_s).max(axis=1)
-            np.maximum(w_step, np.fmin(step_max, E_CLIP), out=w_step)
-            if not (step_max < 1.0).all():  # also catches NaN
-                keep = retire(~(step_max < 1.0), (gi + 2) * half, e_s, x)
-                x, u, D = x[keep], u[keep], D[keep]
-                if held is not None:
-                    held = held[keep]
+    # A tube of zero width has no interior: e = +-inf or NaN there, which counts as an exit.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for k in range(n_ctrl + 1):
+            i0 = 2 * k * sub
+            e = (system.output(x) - centers[i0]) / widths[i0]
+            abs_e = np.abs(e)
+            if not (abs_e < 1.0).all():
+                keep = retire(~(abs_e < 1.0).all(axis=1), k * options.control_period, e, x)
+                x, e, abs_e = x[keep], e[keep], abs_e[keep]
                 if ids.size == 0:
                     break
-        if ids.size == 0:
-            break
+            u = controller.command(e)
+            np.maximum(w_e, abs_e, out=w_e)
+            np.maximum(w_u, np.abs(u), out=w_u)
+            w_n += 1
+            if record:
+                samples.append((k, ids.copy(), x.copy(), u, e))
+            if k == n_ctrl:
+                break
+            # The disturbance over this control period for the working set: (A, 2 sub + 1, n).
+            D = T_a[np.arange(ids.size)[:, None], idx[:, i0: i0 + 2 * sub + 1][pat_a]]
+            held = system.held_rate(x, u) if out_rows.size == 0 else None
+
+            for s in range(sub):
+                j = 2 * s
+                gi = i0 + j
+                k1 = rate(x, u, D[:, j], held, gi)
+                k2 = rate(x + half * k1, u, D[:, j + 1], held, gi + 1)
+                k3 = rate(x + half * k2, u, D[:, j + 1], held, gi + 1)
+                k4 = rate(x + h * k3, u, D[:, j + 2], held, gi + 2)
+                x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+                e_s = (system.output(x) - centers[gi + 2]) / widths[gi + 2]
+                step_max = np.abs(e_s).max(axis=1)
+                np.maximum(w_step, np.fmin(step_max, E_CLIP), out=w_step)
+                if not (step_max < 1.0).all():  # also catches NaN
+                    keep = retire(~(step_max < 1.0), (gi + 2) * half, e_s, x)
+                    x, u, D = x[keep], u[keep], D[keep]
+                    if held is not None:
+                        held = held[keep]
+                    if ids.size == 0:
+                        break
+            if ids.size == 0:
+                break
     write_back(ids, np.ones(ids.size, dtype=bool))
     completed = np.zeros(R, dtype=bool)
     completed[ids] = True

@@ -30,21 +30,52 @@ from .jsonsafe import json_safe
 __all__ = ["BernsteinTube", "MonomialBoundsTube", "Tube", "load_tube", "save_tube", "TUBE_FORMAT"]
 
 TUBE_FORMAT = "stt-tube/1"
+#: The largest polynomial degree a tube file may have: the schema's maximum of
+#: ``synthesis.proposed.degree``. Far beyond it the binomial coefficients of the
+#: Bernstein basis overflow a float.
+MAX_DEGREE = 30
+#: Points of [0, t_c] at which a loaded tube's half-width must be positive.
+_WIDTH_GRID = 2001
 
 
 def _matrix(value, name: str) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected one list of numbers per axis") from None
     if arr.ndim != 2 or arr.shape[1] < 1:
         raise ValueError(f"{name}: expected one list of coefficients per axis, got shape {arr.shape}")
+    if arr.shape[1] - 1 > MAX_DEGREE:
+        raise ValueError(f"{name}: degree {arr.shape[1] - 1} exceeds the largest supported degree {MAX_DEGREE}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name}: coefficients must be finite")
     return arr
 
 
 def _check_t_c(t_c) -> float:
-    if not (isinstance(t_c, (int, float)) and math.isfinite(t_c) and t_c > 0):
-        raise ValueError(f"t_c: must be a positive number, got {t_c!r}")
+    # bool is an int to Python; "t_c": true is not a time.
+    if isinstance(t_c, bool) or not (isinstance(t_c, (int, float)) and math.isfinite(t_c) and t_c > 0):
+        raise ValueError(f"t_c: must be a positive number of seconds, got {json.dumps(t_c) if t_c is None or isinstance(t_c, (bool, str)) else t_c!r}")
     return float(t_c)
+
+
+def _check_width(tube) -> None:
+    """``w(t) > 0``: a tube with no interior cannot be tracked (``e = (y - c) / w``).
+
+    Checked where a tube enters from a file (:func:`tube_from_dict`), not in the
+    constructors: a solver's failed point is still built as a tube to report on it.
+
+    Exact when every Bernstein control point of the width is positive (the curve lies
+    in their convex hull); otherwise decided on a grid of [0, t_c].
+    """
+    w_points = tube.bernstein_form()[1]
+    if np.all(w_points > 0):
+        return
+    t = np.linspace(0.0, tube.t_c, _WIDTH_GRID)
+    w = tube.width(t)
+    axis, k = np.unravel_index(int(np.argmin(w)), w.shape)
+    if w[axis, k] <= 0:
+        raise ValueError(f"width: the half-width must be > 0 for all t; it is {w[axis, k]:.6g} on axis {axis} at t = {t[k]:.6g} s")
 
 
 class _TubeBase:
@@ -217,28 +248,38 @@ def save_tube(tube: Tube, path, *, extra: dict | None = None) -> None:
 
 
 def tube_from_dict(doc: dict, *, source: str = "<dict>") -> Tube:
+    """The tube of an ``stt-tube/1`` document; refused (``ValueError`` naming ``source``)
+    unless it is well formed and its half-width is positive for all t."""
     if not isinstance(doc, dict) or doc.get("format") != TUBE_FORMAT:
         raise ValueError(f"{source}: not an {TUBE_FORMAT} document (format = {doc.get('format') if isinstance(doc, dict) else None!r})")
     kind = doc.get("kind")
+    if kind not in ("bernstein", "monomial_bounds"):
+        raise ValueError(f"{source}: unknown tube kind {kind!r} (expected 'bernstein' or 'monomial_bounds')")
     try:
+        stats = doc.get("stats") or {}
+        if not isinstance(stats, dict):
+            raise ValueError(f"stats: expected a mapping, got {type(stats).__name__}")
         if kind == "bernstein":
-            return BernsteinTube(doc["center"], doc["width"], doc["t_c"], stats=doc.get("stats") or {})
-        if kind == "monomial_bounds":
-            return MonomialBoundsTube(doc["lower"], doc["upper"], doc["t_c"], stats=doc.get("stats") or {})
+            tube: Tube = BernsteinTube(doc["center"], doc["width"], doc["t_c"], stats=stats)
+        else:
+            tube = MonomialBoundsTube(doc["lower"], doc["upper"], doc["t_c"], stats=stats)
+        _check_width(tube)
     except KeyError as exc:
         raise ValueError(f"{source}: missing field {exc.args[0]!r}") from None
     except ValueError as exc:
         raise ValueError(f"{source}: {exc}") from None
-    raise ValueError(f"{source}: unknown tube kind {kind!r} (expected 'bernstein' or 'monomial_bounds')")
+    return tube
 
 
 def load_tube(path) -> Tube:
     """Read an ``stt-tube/1`` JSON file; errors name the path."""
+    from .inputs import read_text
+
     p = Path(path)
     try:
-        doc = json.loads(p.read_text())
-    except FileNotFoundError:
-        raise ValueError(f"{p}: tube file does not exist") from None
+        doc = json.loads(read_text(p, what="tube file"))
+    except RecursionError:
+        raise ValueError(f"{p}: not valid JSON (nested too deeply)") from None
     except json.JSONDecodeError as exc:
         raise ValueError(f"{p}: not valid JSON ({exc})") from None
     return tube_from_dict(doc, source=str(p))

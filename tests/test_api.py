@@ -64,8 +64,12 @@ def test_certifying_needs_the_method_block(tmp_path):
     assert stt.certify(scenario, tmp_path / "p.json").to_dict() == stt.certify(scenario, result).to_dict()
     del doc["method"]
     (tmp_path / "bare.json").write_text(json.dumps(doc))
-    with pytest.raises(ValueError, match=r"bare\.json: no method block"):
+    with pytest.raises(ValueError, match=r"bare\.json: no method block .*--method, one of proposed, das"):
         stt.certify(scenario, tmp_path / "bare.json")
+    named = stt.certify(scenario, tmp_path / "bare.json", method="proposed")
+    assert named.to_dict() == stt.certify(scenario, result).to_dict()
+    with pytest.raises(ValueError, match=r"its method block says 'proposed', not 'das'"):
+        stt.certify(scenario, tmp_path / "p.json", method="das")
     # The conservative reading of the proposed method travels with its tube, not with the config.
     conservative = stt.load_scenario(CONFIG, overrides={"synthesis.proposed.alpha_mode": "conservative"})
     das = stt.synthesize(conservative, method="das")
