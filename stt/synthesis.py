@@ -273,8 +273,22 @@ class ProposedSynthesizer:
         zc, zw = C @ self._basis.T, W @ self._basis.T
         return np.concatenate([C.ravel(order="F"), W.ravel(order="F"), speed, np.zeros(m), zc.ravel(order="F"), zw.ravel(order="F")])
 
-    def solve(self, task: Task, bounds: SystemBounds, options: ProposedOptions, *, u_max, raise_on_failure: bool = True) -> SynthesisResult:
-        """Solve eq. ``stts_opt`` for ``task`` with actuator limits ``u_max`` (per axis)."""
+    def _guess_from(self, tube: BernsteinTube) -> np.ndarray:
+        """Start IPOPT at ``tube``'s control points (rates from its own differences)."""
+        C, W = np.asarray(tube.center_points, dtype=float), np.asarray(tube.width_points, dtype=float)
+        if C.shape != (self.m, self._n):
+            raise ValueError(f"initial_tube: expected control points of shape {(self.m, self._n)}, got {C.shape}")
+        speed = np.abs(np.diff(C, axis=1)).max(axis=1) * (self._n - 1) / tube.t_c
+        wdot = np.minimum(np.diff(W, axis=1).min(axis=1) * (self._n - 1) / tube.t_c, 0.0)
+        zc, zw = C @ self._basis.T, W @ self._basis.T
+        return np.concatenate([C.ravel(order="F"), W.ravel(order="F"), speed, wdot, zc.ravel(order="F"), zw.ravel(order="F")])
+
+    def solve(self, task: Task, bounds: SystemBounds, options: ProposedOptions, *, u_max, raise_on_failure: bool = True,
+              initial_tube: BernsteinTube | None = None) -> SynthesisResult:
+        """Solve eq. ``stts_opt`` for ``task`` with actuator limits ``u_max`` (per axis).
+
+        ``initial_tube`` starts IPOPT there instead of at the straight line (the default).
+        """
         if self.structure_of(task, options) != {
             "m": self.m, "degree": self.degree, "n_samples": self.n_samples, "face_counts": self.face_counts,
             "max_iter": options.max_iter, "tol": options.tol,
@@ -292,7 +306,8 @@ class ProposedSynthesizer:
         p_val = np.concatenate([np.atleast_1d(np.asarray(v, dtype=float)) for v in p])
         nvar = 2 * m * self._n + 2 * m + 2 * m * self.n_samples
         t0 = time.perf_counter()
-        sol = self._solver(x0=self._initial_guess(task, options.w_min, u_max), p=p_val, lbg=self._lbg, ubg=self._ubg,
+        x0 = self._initial_guess(task, options.w_min, u_max) if initial_tube is None else self._guess_from(initial_tube)
+        sol = self._solver(x0=x0, p=p_val, lbg=self._lbg, ubg=self._ubg,
                            lbx=-np.inf * np.ones(nvar), ubx=np.inf * np.ones(nvar))
         solve_time = time.perf_counter() - t0
         st = self._solver.stats()
@@ -356,6 +371,8 @@ def synthesizer_for(task: Task, options: ProposedOptions) -> ProposedSynthesizer
     return _CACHE[key]
 
 
-def synthesize_proposed(task: Task, bounds: SystemBounds, options: ProposedOptions, *, u_max, raise_on_failure: bool = True) -> SynthesisResult:
+def synthesize_proposed(task: Task, bounds: SystemBounds, options: ProposedOptions, *, u_max, raise_on_failure: bool = True,
+                        initial_tube: BernsteinTube | None = None) -> SynthesisResult:
     """Build (or reuse) the NLP and solve it; raises :class:`SynthesisError` on failure."""
-    return synthesizer_for(task, options).solve(task, bounds, options, u_max=u_max, raise_on_failure=raise_on_failure)
+    return synthesizer_for(task, options).solve(task, bounds, options, u_max=u_max, raise_on_failure=raise_on_failure,
+                                                initial_tube=initial_tube)
