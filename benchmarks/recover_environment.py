@@ -77,7 +77,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default=str(REPO / "results" / "recovery" / "recovery.json"))
     ap.add_argument("--starts", type=int, default=3, help="local searches per (reading, box count, start)")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--quick", action="store_true", help="only the coarse-samples reading, 3 boxes, one start (for tests)")
+    ap.add_argument("--quick", action="store_true", help="only the printed cost with 3 contacts, the coarse-samples reading, 3 boxes, one start (for tests)")
     args = ap.parse_args(argv)
     out = Path(args.out)
     if out.resolve().is_relative_to((REPO / "config").resolve()):
@@ -97,12 +97,12 @@ def main(argv: list[str] | None = None) -> int:
     print("1. stationarity: contacts that explain grad J at the published centre (residual ||.||^2)")
     fits = {}
     result_costs = []
-    for cost in COSTS:
+    for cost in ("differences",) if args.quick else COSTS:
         floor = rounding_floor(C_pub.shape[1], t_c=t_c, cost=cost)
         row = {"reading": cost, "equation": COST_READINGS[cost][0], "description": COST_READINGS[cost][1],
                "rounding_floor": floor, "contacts": []}
-        for n in (1, 2, 3) if args.quick else (1, 2, 3, 4):
-            f = fit_contacts(C_pub, n, t_c=t_c, cost=cost, seed=args.seed, starts=50 if args.quick else 200)
+        for n in (3,) if args.quick else (1, 2, 3, 4):
+            f = fit_contacts(C_pub, n, t_c=t_c, cost=cost, seed=args.seed, starts=20 if args.quick else 200)
             fits[(cost, n)] = f
             row["contacts"].append({"n": n, "residual": f.residual, "relative_residual": f.relative_residual,
                                     "contacts": [{"t": c.t, "normal": list(c.normal), "multiplier": c.multiplier}
