@@ -102,7 +102,7 @@ def main(argv: list[str] | None = None) -> int:
         row = {"reading": cost, "equation": COST_READINGS[cost][0], "description": COST_READINGS[cost][1],
                "rounding_floor": floor, "contacts": []}
         for n in (3,) if args.quick else (1, 2, 3, 4):
-            f = fit_contacts(C_pub, n, t_c=t_c, cost=cost, seed=args.seed, starts=20 if args.quick else 200)
+            f = fit_contacts(C_pub, n, t_c=t_c, cost=cost, seed=args.seed, starts=20 if args.quick else 60)
             fits[(cost, n)] = f
             row["contacts"].append({"n": n, "residual": f.residual, "relative_residual": f.relative_residual,
                                     "contacts": [{"t": c.t, "normal": list(c.normal), "multiplier": c.multiplier}
@@ -147,13 +147,15 @@ def main(argv: list[str] | None = None) -> int:
                                extents=extents, size=BOX_SIZE_M, start=start)
                 r = rec.search(seed_corners, starts=1 if args.quick else args.starts, seed=args.seed)
                 print(f"   {name:14s} {n} box{'es' if n > 1 else '  '} start {start:9s}: SSE {r.sse_center:.5f} m^2 "
-                      f"(W {r.sse_width:.1e}), max per-point error {r.max_point_error:.4f} m, objective {r.objective:.4f}, "
+                      f"(W {r.sse_width:.1e}), max per-point error {r.max_point_error:.4f} m, max_t |c - c_pub| "
+                      f"{r.max_center_error:.4f} m, path distance {r.path_distance:.4f} m, objective {r.objective:.4f}, "
                       f"{r.solves} solves, {r.time_s:.1f} s")
                 searches.append({"reading": name, "equation": eq, "now": now, "alternative": alternative,
                                  "options": changes, "boxes_count": n, "start": start, "box_size": BOX_SIZE_M,
                                  "extents": [ext.tolist() for ext in extents], "seed_corners": _round(seed_corners),
                                  "corners": _round(r.corners), "boxes": [{"lower": list(lo), "upper": list(hi)} for lo, hi in r.boxes],
                                  "sse_center": r.sse_center, "sse_width": r.sse_width, "max_point_error": r.max_point_error,
+                                 "max_center_error": r.max_center_error, "path_distance": r.path_distance,
                                  "objective": r.objective, "success": r.success, "solves": r.solves,
                                  "center_points": _round(r.center_points), "width_points": _round(r.width_points)})
                 timings.append({"reading": name, "boxes_count": n, "start": start, "solves": r.solves, "time_s": r.time_s})

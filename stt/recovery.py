@@ -184,7 +184,12 @@ def corner_from_contact(C, W, contact: Contact, *, t_c: float, k: float, d_safe:
 
 @dataclass(frozen=True)
 class SearchResult:
-    """The best environment one search found, with its residual against the published tube."""
+    """The best environment one search found, with its residual against the published tube.
+
+    ``sse_center`` and ``max_point_error`` (the largest ``||C_i - C_i^pub||``) compare control
+    points; ``max_center_error`` is ``max_t ||c(t) - c_pub(t)||`` and ``path_distance`` the
+    Hausdorff distance between the two centre curves as point sets (the footprint, timing aside).
+    """
 
     corners: np.ndarray
     boxes: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...]
@@ -193,6 +198,8 @@ class SearchResult:
     sse_center: float
     sse_width: float
     max_point_error: float
+    max_center_error: float
+    path_distance: float
     objective: float
     success: bool
     solves: int
@@ -250,9 +257,16 @@ class Recovery:
         r = self.solve(corners)
         C, W = r.tube.center_points, r.tube.width_points
         e = C - self.published_center
+        tau = np.linspace(0.0, 1.0, 751)
+        basis = basis_matrix(C.shape[1] - 1, tau)
+        a, b = C @ basis.T, self.published_center @ basis.T
+        gaps = np.linalg.norm(a[:, :, None] - b[:, None, :], axis=0)
+        path = max(gaps.min(axis=0).max(), gaps.min(axis=1).max())
         return SearchResult(corners=corners, boxes=self.boxes(corners), center_points=C, width_points=W,
                             sse_center=float(np.sum(e * e)), sse_width=float(np.sum((W - self.published_width) ** 2)),
-                            max_point_error=float(np.linalg.norm(e, axis=0).max()), objective=float(r.objective),
+                            max_point_error=float(np.linalg.norm(e, axis=0).max()),
+                            max_center_error=float(np.linalg.norm(a - b, axis=0).max()), path_distance=float(path),
+                            objective=float(r.objective),
                             success=bool(r.success), solves=solves, time_s=time_s)
 
     def search(self, seed_corners, *, starts: int = 1, spread: float = 0.1, seed: int = 0) -> SearchResult:

@@ -62,7 +62,7 @@ def test_recovers_a_known_box_from_the_tube_our_nlp_returns_for_it(task, bounds,
     found = rec.search(corner + [0.05, -0.05], starts=1)
     assert np.abs(found.corners - [3.0, 2.7]).max() < 1e-3
     assert np.ravel(found.boxes[0]) == pytest.approx([3.0, 1.9, 3.8, 2.7], abs=1e-3)
-    assert found.max_point_error < 1e-4
+    assert found.max_point_error < 1e-4 and found.path_distance < 1e-4
 
 
 def test_the_published_tube_violates_the_conservative_actuator_bound(bounds):
