@@ -83,10 +83,14 @@ def main(argv: list[str] | None = None) -> int:
     if out.resolve().is_relative_to((REPO / "config").resolve()):
         print(f"--out: {out} is inside config/; the recovery never writes there", file=sys.stderr)
         return 2
-    config = load_config(args.config)
-    task = task_from_config(config)
-    bounds = system_bounds_from_config(config, task.m)
-    options = proposed_options_from_config(config)
+    try:
+        config = load_config(args.config)
+        task = task_from_config(config)
+        bounds = system_bounds_from_config(config, task.m)
+        options = proposed_options_from_config(config)
+    except (OSError, ValueError) as exc:
+        print(f"--config {args.config}: {exc}", file=sys.stderr)
+        return 2
     u_max = np.broadcast_to(np.asarray(config["controller"]["u_max"], dtype=float), (task.m,)).copy()
     published = json.loads((REPO / "reference" / "paper_published.json").read_text())["published_proposed_tube"]
     C_pub = np.array(published["center_control_points"])

@@ -100,3 +100,10 @@ def test_benchmark_refuses_to_write_into_config(capsys):
     assert _benchmark().main(["--quick", "--out", str(REPO / "config" / "recovery.json")]) == 2
     assert "config/" in capsys.readouterr().err
     assert not (REPO / "config" / "recovery.json").exists()
+
+
+def test_benchmark_refuses_a_missing_config_without_a_traceback(tmp_path, capsys):
+    assert _benchmark().main(["--quick", "--config", str(tmp_path / "nope.yaml"), "--out", str(tmp_path / "r.json")]) == 2
+    err = capsys.readouterr().err
+    assert "nope.yaml" in err and "Traceback" not in err
+    assert not (tmp_path / "r.json").exists()
