@@ -107,3 +107,15 @@ def test_benchmark_refuses_a_missing_config_without_a_traceback(tmp_path, capsys
     err = capsys.readouterr().err
     assert "nope.yaml" in err and "Traceback" not in err
     assert not (tmp_path / "r.json").exists()
+
+
+def test_synthesis_started_at_its_own_optimum_stays_there(task, bounds, coarse):
+    from stt.tube import BernsteinTube
+
+    cold = synthesize_proposed(task, bounds, coarse, u_max=[1.0, 1.0])
+    warm = synthesize_proposed(task, bounds, coarse, u_max=[1.0, 1.0], initial_tube=cold.tube)
+    assert np.abs(warm.tube.center_points - cold.tube.center_points).max() < 1e-5
+    assert warm.iterations < cold.iterations
+    with pytest.raises(ValueError, match="initial_tube"):
+        synthesize_proposed(task, bounds, coarse, u_max=[1.0, 1.0],
+                            initial_tube=BernsteinTube(np.zeros((2, 4)), np.full((2, 4), 0.4), T_C))
