@@ -2,7 +2,7 @@
 
 Run from the repository root (seeded, one process)::
 
-    .venv/bin/python benchmarks/recover_environment.py [--starts 3] [--out results/recovery/recovery.json]
+    .venv/bin/python benchmarks/recover_environment.py [--starts 2] [--out results/recovery/recovery.json]
 
 1. **Stationarity** (:func:`stt.recovery.fit_contacts`): per cost reading, the fewest
    obstacle contacts whose KKT forces explain the published centre's cost gradient, with the
@@ -75,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--config", default=str(REPO / "config" / "config.yaml"))
     ap.add_argument("--out", default=str(REPO / "results" / "recovery" / "recovery.json"))
-    ap.add_argument("--starts", type=int, default=3, help="local searches per (reading, box count, start)")
+    ap.add_argument("--starts", type=int, default=2, help="local searches per (reading, box count, start)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--quick", action="store_true", help="only the printed cost with 3 contacts, the coarse-samples reading, 3 boxes, one start (for tests)")
     args = ap.parse_args(argv)
