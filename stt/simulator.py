@@ -182,17 +182,18 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
         max_u[rows[seen]] = w_u[mask][seen]
 
     def retire(mask, t, e_rows, x_rows):
-        """Record the exits of the working-set rows in ``mask``; return the rows kept."""
+        """Record the exits of the working-set rows in ``mask`` at time ``t`` (one for all, or
+        one per working-set row); return the rows kept."""
         nonlocal ids, T_a, pat_a, out_a, b_a, w_step, w_e, w_u, w_n, out_rows, b_out
         axis = np.argmax(~(np.abs(e_rows[mask]) < 1.0), axis=1)  # the first axis that left
         gone = ids[mask]
-        exit_t[gone] = t
+        exit_t[gone] = np.broadcast_to(t, mask.shape)[mask]
         exit_axis[gone] = axis
         exit_e[gone] = _clip_e(e_rows[mask][np.arange(axis.size), axis])
         final_x[gone] = x_rows[mask]
         write_back(gone, mask)
         for r in gone:
-            events[r].append({"t": float(t), "axis": int(exit_axis[r]), "kind": str(EventKind.TUBE_EXIT),
+            events[r].append({"t": float(exit_t[r]), "axis": int(exit_axis[r]), "kind": str(EventKind.TUBE_EXIT),
                               "e": float(exit_e[r])})
         keep = ~mask
         ids, T_a, pat_a, out_a, b_a = ids[keep], T_a[keep], pat_a[keep], out_a[keep], b_a[keep]
@@ -210,6 +211,32 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
             d = d.copy()
             d[out_rows] = np.where(system.output(xs[out_rows]) >= centers[gi], b_out, -b_out)
         return system.derivative(xs, u, d)
+
+    steps = np.arange(sub)
+    ends = 2 * (steps + 1)  # grid offsets of the RK4 step ends within a control period
+
+    def held_period(x, held, D, i0):
+        """One control period when ``f + g u`` is held (:meth:`SystemModel.held_rate`): the RK4
+        stages no longer depend on the state, so every step's increment is computed at once
+        and summed in order (``np.cumsum`` from ``x``: the same additions, bit for bit, as the
+        step-by-step loop). Exits are found at the first step that leaves."""
+        k1, k2, k4 = (held[:, None, :] + D[:, o: o + 2 * sub: 2] for o in (0, 1, 2))
+        inc = (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k2 + k4)
+        X = np.cumsum(np.concatenate([x[:, None, :], inc], axis=1), axis=1)[:, 1:]  # (A, sub, n)
+        gi = i0 + ends
+        E = (system.output(X) - centers[gi]) / widths[gi]
+        step_max = np.abs(E).max(axis=2)  # (A, sub)
+        bad = ~(step_max < 1.0)  # also catches NaN
+        left = bad.any(axis=1)
+        first = np.where(left, bad.argmax(axis=1), sub - 1)
+        upto = steps[None, :] <= first[:, None]
+        np.maximum(w_step, np.where(upto, np.fmin(step_max, E_CLIP), 0.0).max(axis=1), out=w_step)
+        rows = np.arange(X.shape[0])
+        x_end, e_end = X[rows, first], E[rows, first]
+        if left.any():
+            keep = retire(left, (i0 + ends[first]) * half, e_end, x_end)
+            x_end = x_end[keep]
+        return x_end
 
     # A tube of zero width has no interior: e = +-inf or NaN there, which counts as an exit.
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -233,7 +260,11 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
             # The disturbance over this control period for the working set: (A, 2 sub + 1, n).
             D = T_a[np.arange(ids.size)[:, None], idx[:, i0: i0 + 2 * sub + 1][pat_a]]
             held = system.held_rate(x, u) if out_rows.size == 0 else None
-
+            if held is not None:
+                x = held_period(x, held, D, i0)
+                if ids.size == 0:
+                    break
+                continue
             for s in range(sub):
                 j = 2 * s
                 gi = i0 + j
