@@ -2,21 +2,34 @@
 
 ``foxglove.PoseInFrame`` (the robot pose) and ``foxglove.SceneUpdate`` (obstacles, the
 start set ``S``, the target set ``T`` and the tube box ``c(t) +- w(t)``), JSON-encoded
-with JSON Schemas written from Foxglove's published definitions, in the frame
-``world``. :mod:`stt.mcaplog` writes them beside the numeric series, so a reader who
+with Foxglove's own JSON Schemas, in the frame ``world``. The schemas are vendored
+unchanged from the npm package ``@foxglove/schemas`` (version and integrity hash in
+``stt/schemas/foxglove/SOURCE.json``; ``tools/vendor_foxglove_schemas.py`` rewrites
+or checks them). :mod:`stt.mcaplog` writes them beside the numeric series, so a reader who
 opens a log in Foxglove sees the scene.
 """
 
 from __future__ import annotations
 
+import functools
+import json
 import math
+from importlib import resources
 from typing import Mapping
 
 import numpy as np
 
 from .task import Polytope, Task
 
-__all__ = ["FRAME_ID", "pose_in_frame_schema", "scene_update_schema", "static_scene", "tube_scene", "robot_pose"]
+__all__ = [
+    "FRAME_ID",
+    "published_schemas_source",
+    "pose_in_frame_schema",
+    "scene_update_schema",
+    "static_scene",
+    "tube_scene",
+    "robot_pose",
+]
 
 FRAME_ID = "world"
 
@@ -33,255 +46,24 @@ _COLORS = {
 }
 
 
-def _obj(title: str, description: str, properties: dict) -> dict:
-    return {"title": title, "description": description, "type": "object", "properties": properties}
+@functools.cache
+def _published(message: str) -> str:
+    return resources.files("stt").joinpath(f"schemas/foxglove/{message}.json").read_text()
 
 
-def _num(description: str) -> dict:
-    return {"type": "number", "description": description}
-
-
-def _typed(kind: str, description: str) -> dict:
-    return {"type": kind, "description": description}
-
-
-def _array(items: dict, description: str) -> dict:
-    return {"type": "array", "items": items, "description": description}
-
-
-def _time(description: str, *, signed_sec: bool = False) -> dict:
-    sec = {"type": "integer"} if signed_sec else {"type": "integer", "minimum": 0}
-    return {
-        "type": "object",
-        "title": "duration" if signed_sec else "time",
-        "properties": {"sec": sec, "nsec": {"type": "integer", "minimum": 0, "maximum": 999999999}},
-        "description": description,
-    }
-
-
-def _vector3(description: str) -> dict:
-    return _obj("foxglove.Vector3", description, {a: _num(f"{a} coordinate length") for a in "xyz"})
-
-
-def _point3() -> dict:
-    return _obj(
-        "foxglove.Point3",
-        "A point representing a position in 3D space",
-        {a: _num(f"{a} coordinate position") for a in "xyz"},
-    )
-
-
-def _pose(description: str) -> dict:
-    return _obj(
-        "foxglove.Pose",
-        description,
-        {
-            "position": _vector3("Point denoting position in 3D space"),
-            "orientation": _obj(
-                "foxglove.Quaternion",
-                "Quaternion denoting orientation in 3D space",
-                {a: _num(f"{a} value") for a in "xyzw"},
-            ),
-        },
-    )
-
-
-def _color(description: str) -> dict:
-    names = {"r": "Red", "g": "Green", "b": "Blue", "a": "Alpha"}
-    return _obj("foxglove.Color", description, {k: _num(f"{v} value between 0 and 1") for k, v in names.items()})
-
-
-def _enum(title: str, description: str, options: tuple[tuple[str, int, str], ...]) -> dict:
-    return {
-        "title": title,
-        "description": description,
-        "oneOf": [{"title": name, "const": value, "description": text} for name, value, text in options],
-    }
-
-
-def _indices() -> dict:
-    return _array({"type": "integer", "minimum": 0}, "Indices into the `points` and `colors` attribute arrays")
-
-
-def _primitive(title: str, description: str, properties: dict) -> dict:
-    return _obj(f"foxglove.{title}", description, properties)
-
-
-def _scene_entity_schema() -> dict:
-    """``foxglove.SceneEntity`` as Foxglove publishes it (JSON Schema flavour)."""
-    solid = {"pose": _pose("Position of the center and orientation"), "size": _vector3("Size along each axis")}
-    primitives = {
-        "arrows": _primitive(
-            "ArrowPrimitive",
-            "A primitive representing an arrow",
-            {
-                "pose": _pose("Position of the arrow's tail and orientation of the arrow"),
-                "shaft_length": _num("Length of the arrow shaft"),
-                "shaft_diameter": _num("Diameter of the arrow shaft"),
-                "head_length": _num("Length of the arrow head"),
-                "head_diameter": _num("Diameter of the arrow head"),
-                "color": _color("Color of the arrow"),
-            },
-        ),
-        "cubes": _primitive(
-            "CubePrimitive",
-            "A primitive representing a cube or rectangular prism",
-            {**solid, "color": _color("Color of the cube")},
-        ),
-        "spheres": _primitive(
-            "SpherePrimitive",
-            "A primitive representing a sphere or ellipsoid",
-            {**solid, "color": _color("Color of the sphere")},
-        ),
-        "cylinders": _primitive(
-            "CylinderPrimitive",
-            "A primitive representing a cylinder, elliptic cylinder, or truncated cone",
-            {
-                **solid,
-                "bottom_scale": _num(
-                    "0-1, ratio of the diameter of the cylinder's bottom face (min z) to the bottom of the bounding box"
-                ),
-                "top_scale": _num(
-                    "0-1, ratio of the diameter of the cylinder's top face (max z) to the top of the bounding box"
-                ),
-                "color": _color("Color of the cylinder"),
-            },
-        ),
-        "lines": _primitive(
-            "LinePrimitive",
-            "A primitive representing a series of points connected by lines",
-            {
-                "type": _enum(
-                    "foxglove.LineType",
-                    "Drawing primitive to use for lines",
-                    (
-                        ("LINE_STRIP", 0, "Connected line segments: 0-1, 1-2, ..., (n-1)-n"),
-                        ("LINE_LOOP", 1, "Closed polygon: 0-1, 1-2, ..., (n-1)-n, n-0"),
-                        ("LINE_LIST", 2, "Individual line segments: 0-1, 2-3, 4-5, ..."),
-                    ),
-                ),
-                "pose": _pose("Origin of lines relative to reference frame"),
-                "thickness": _num("Line thickness"),
-                "scale_invariant": _typed(
-                    "boolean", "Whether `thickness` is in screen pixels (true) or world units (false)"
-                ),
-                "points": _array(_point3(), "Points along the line"),
-                "color": _color("Solid color to use for the whole line"),
-                "colors": _array(_color("A color in RGBA format"), "Per-point colors"),
-                "indices": _indices(),
-            },
-        ),
-        "triangles": _primitive(
-            "TriangleListPrimitive",
-            "A primitive representing a set of triangles or a surface tiled by triangles",
-            {
-                "pose": _pose("Origin of triangles relative to reference frame"),
-                "points": _array(_point3(), "Vertices to use for triangles, interpreted as a list of triples"),
-                "color": _color("Solid color to use for the whole shape"),
-                "colors": _array(_color("A color in RGBA format"), "Per-vertex colors"),
-                "indices": _indices(),
-            },
-        ),
-        "texts": _primitive(
-            "TextPrimitive",
-            "A primitive representing a text label",
-            {
-                "pose": _pose("Position of the center of the text box and orientation of the text"),
-                "billboard": _typed("boolean", "Whether the text should always face the camera"),
-                "font_size": _num("Font size (height of one line of text)"),
-                "scale_invariant": _typed(
-                    "boolean", "Whether `font_size` is in screen pixels (true) or world units (false)"
-                ),
-                "color": _color("Color of the text"),
-                "text": _typed("string", "Text"),
-            },
-        ),
-        "models": _primitive(
-            "ModelPrimitive",
-            "A primitive representing a 3D model file loaded from an external URL or embedded data",
-            {
-                "pose": _pose("Origin of model relative to reference frame"),
-                "scale": _vector3("Scale factor to apply to the model along each axis"),
-                "color": _color("Solid color to use for the whole model if `override_color` is true"),
-                "override_color": _typed(
-                    "boolean",
-                    "Whether to use the color specified in `color` instead of any materials embedded in the original model",
-                ),
-                "url": _typed("string", "URL pointing to model file"),
-                "media_type": _typed("string", "Model type, e.g. model/gltf-binary"),
-                "data": {"type": "string", "contentEncoding": "base64", "description": "Embedded model"},
-            },
-        ),
-    }
-    key_value = _obj(
-        "foxglove.KeyValuePair",
-        "A key with its associated value",
-        {"key": _typed("string", "Key"), "value": _typed("string", "Value")},
-    )
-    return _obj(
-        "foxglove.SceneEntity",
-        "A visual element in a 3D scene. An entity may be composed of multiple primitives which all share the same frame of reference.",
-        {
-            "timestamp": _time("Timestamp of the entity"),
-            "frame_id": _typed("string", "Frame of reference"),
-            "id": _typed(
-                "string", "Identifier for the entity; it replaces any prior entity on the same topic with the same id"
-            ),
-            "lifetime": _time("Length of time after which the entity is removed; zero means forever", signed_sec=True),
-            "frame_locked": _typed(
-                "boolean", "Whether the entity follows the frame `frame_id` (true) or stays in the fixed frame (false)"
-            ),
-            "metadata": _array(key_value, "Additional user-provided metadata associated with the entity"),
-            **{
-                key: _array(item, f"{item['title'].removeprefix('foxglove.')} list") for key, item in primitives.items()
-            },
-        },
-    )
+def published_schemas_source() -> dict:
+    """Package, version and npm integrity hash the vendored schemas were taken from."""
+    return json.loads(resources.files("stt").joinpath("schemas/foxglove/SOURCE.json").read_text())
 
 
 def scene_update_schema() -> dict:
-    deletion = _obj(
-        "foxglove.SceneEntityDeletion",
-        "Command to remove previously published entities",
-        {
-            "timestamp": _time("Timestamp of the deletion"),
-            "type": _enum(
-                "foxglove.SceneEntityDeletionType",
-                "Type of deletion action to perform",
-                (
-                    ("MATCHING_ID", 0, "Delete the existing entity on the same topic that has the provided `id`"),
-                    ("ALL", 1, "Delete all existing entities on the same topic"),
-                ),
-            ),
-            "id": _typed("string", "Identifier which must match if `type` is `MATCHING_ID`."),
-        },
-    )
-    return {
-        **_obj(
-            "foxglove.SceneUpdate",
-            "An update to the entities displayed in a 3D scene",
-            {
-                "deletions": _array(deletion, "Scene entities to delete"),
-                "entities": _array(_scene_entity_schema(), "Scene entities to add or replace"),
-            },
-        ),
-        "$comment": "Follows https://github.com/foxglove/schemas",
-    }
+    """``foxglove.SceneUpdate`` as published in ``@foxglove/schemas`` (a fresh copy)."""
+    return json.loads(_published("SceneUpdate"))
 
 
 def pose_in_frame_schema() -> dict:
-    return {
-        **_obj(
-            "foxglove.PoseInFrame",
-            "A timestamped pose for an object or reference frame in 3D space",
-            {
-                "timestamp": _time("Timestamp of pose"),
-                "frame_id": _typed("string", "Frame of reference for pose position and orientation"),
-                "pose": _pose("Pose in 3D space"),
-            },
-        ),
-        "$comment": "Follows https://github.com/foxglove/schemas",
-    }
+    """``foxglove.PoseInFrame`` as published in ``@foxglove/schemas`` (a fresh copy)."""
+    return json.loads(_published("PoseInFrame"))
 
 
 def _stamp(ns: int) -> dict:
