@@ -9,12 +9,17 @@ min_version("9.0")
 configfile: "config/config.yaml"
 
 
+# snakemake --report paper_figures/report.zip: captions in workflow/report/.
+report: "workflow/report/workflow.rst"
+
+
 include: "workflow/rules/common.smk"
 include: "workflow/rules/synthesis.smk"
 include: "workflow/rules/simulation.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/robustness.smk"
 include: "workflow/rules/sweep.smk"
+include: "workflow/rules/paper.smk"
 
 
 # A config with a `sweep` section (config/sweeps/*.yaml) builds that sweep instead.

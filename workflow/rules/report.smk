@@ -11,7 +11,9 @@ rule effort_table:
     input:
         **unsaturated_logs(),
     output:
-        csv=f"{RESULTS}/effort.csv",
+        csv=report(
+            f"{RESULTS}/effort.csv", caption="../report/effort.rst", category="Tables", labels={"artifact": "effort.csv"}
+        ),
     conda:
         "../envs/stt.yaml"
     log:
@@ -28,9 +30,13 @@ rule figures:
         logs=list(all_logs().values()),
     output:
         fig1_pdf=f"{FIGURES}/fig1.pdf",
-        fig1_png=f"{FIGURES}/fig1.png",
+        fig1_png=report(
+            f"{FIGURES}/fig1.png", caption="../report/fig1.rst", category="Figures", labels={"artifact": "Fig. 1"}
+        ),
         fig2_pdf=f"{FIGURES}/fig2.pdf",
-        fig2_png=f"{FIGURES}/fig2.png",
+        fig2_png=report(
+            f"{FIGURES}/fig2.png", caption="../report/fig2.rst", category="Figures", labels={"artifact": "Fig. 2"}
+        ),
     params:
         methods=METHODS,
         log_labels=list(all_logs()),
@@ -49,7 +55,9 @@ rule latex_table:
     input:
         csv=f"{RESULTS}/effort.csv",
     output:
-        tex=f"{FIGURES}/table.tex",
+        tex=report(
+            f"{FIGURES}/table.tex", caption="../report/table.rst", category="Tables", labels={"artifact": "Table"}
+        ),
     conda:
         "../envs/stt.yaml"
     log:
@@ -70,7 +78,12 @@ rule reproduction_report:
         tubes=expand(f"{RESULTS}/tubes/{{method}}.json", method=METHODS),
         reference=config["reference"],
     output:
-        md=f"{FIGURES}/reproduction.md",
+        md=report(
+            f"{FIGURES}/reproduction.md",
+            caption="../report/reproduction.rst",
+            category="Tables",
+            labels={"artifact": "reproduction report"},
+        ),
     params:
         methods=METHODS,
         u_max=config["controller"]["u_max"],

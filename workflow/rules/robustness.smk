@@ -16,5 +16,7 @@ rule robustness:
         "../envs/stt.yaml"
     log:
         f"{RESULTS}/jobs/robustness.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/robustness.tsv"
     script:
         "../scripts/robustness.py"

@@ -12,6 +12,8 @@ rule simulate:
         "../envs/stt.yaml"
     log:
         f"{RESULTS}/jobs/simulate-{{method}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/simulate-{{method}}.tsv"
     script:
         "../scripts/simulate.py"
 
@@ -30,6 +32,8 @@ rule simulate_saturated:
         "../envs/stt.yaml"
     log:
         f"{RESULTS}/jobs/simulate-proposed-saturated.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/simulate-proposed-saturated.tsv"
     script:
         "../scripts/simulate.py"
 
@@ -46,5 +50,7 @@ rule replay_published:
         "../envs/stt.yaml"
     log:
         f"{RESULTS}/jobs/replay-published.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/replay-published.tsv"
     script:
         "../scripts/replay.py"

@@ -32,6 +32,8 @@ rule claim_robustness:
         "../envs/stt.yaml"
     log:
         f"{RESULTS}/jobs/claim-robustness.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/claim-robustness.tsv"
     script:
         "../scripts/sweep_claim_robustness.py"
 
@@ -66,6 +68,8 @@ if "sweep" in config:
             "../envs/stt.yaml"
         log:
             f"{SWEEP_DIR}/jobs/batch-{{batch}}.log",
+        benchmark:
+            f"{SWEEP_DIR}/benchmarks/batch-{{batch}}.tsv"
         script:
             "../scripts/sweep_batch.py"
 
@@ -75,7 +79,12 @@ if "sweep" in config:
             csv=expand(f"{SWEEP_DIR}/batches/{{batch}}.csv", batch=SWEEP_BATCH_IDS),
             timings=expand(f"{SWEEP_DIR}/batches/{{batch}}.timings.csv", batch=SWEEP_BATCH_IDS),
         output:
-            summary=f"{SWEEP_DIR}/summary.csv",
+            summary=report(
+                f"{SWEEP_DIR}/summary.csv",
+                caption="../report/sweep_summary.rst",
+                category="Sweep",
+                labels={"artifact": "summary.csv"},
+            ),
             timings=f"{SWEEP_DIR}/timings.csv",
         params:
             points_dir=f"{SWEEP_DIR}/points",
@@ -91,7 +100,12 @@ if "sweep" in config:
         input:
             summary=f"{SWEEP_DIR}/summary.csv",
         output:
-            png=f"{SWEEP_DIR}/summary.png",
+            png=report(
+                f"{SWEEP_DIR}/summary.png",
+                caption="../report/sweep_plot.rst",
+                category="Sweep",
+                labels={"artifact": "summary.png"},
+            ),
             pdf=f"{SWEEP_DIR}/summary.pdf",
         params:
             plot=canonical(config["sweep"].get("plot") or {}),
@@ -120,5 +134,7 @@ if "sweep" in config:
                 "../envs/stt.yaml"
             log:
                 f"{SWEEP_DIR}/jobs/frontier.log",
+            benchmark:
+                f"{SWEEP_DIR}/benchmarks/frontier.tsv"
             script:
                 "../scripts/sweep_frontier.py"

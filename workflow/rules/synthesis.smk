@@ -9,6 +9,8 @@ rule synthesize:
         "../envs/stt.yaml"
     log:
         f"{RESULTS}/jobs/synthesize-{{method}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/synthesize-{{method}}.tsv"
     script:
         "../scripts/synthesize.py"
 
@@ -25,5 +27,7 @@ rule certify:
         "../envs/stt.yaml"
     log:
         f"{RESULTS}/jobs/certify-{{method}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/certify-{{method}}.tsv"
     script:
         "../scripts/certify.py"
