@@ -121,15 +121,15 @@ def _claimrobustness_section(variants: pd.DataFrame, summary: Mapping) -> list[s
              "Z3 returns *a* feasible tube, so the reduction depends on its pick. The baseline over degree x "
              "sample step x Z3 seed (`results/<run>/claim_robustness.csv`), each tracked like the paper run, "
              "against this run's proposed log:", "",
-             f"- total reduction of sum u^2: median {100 * red['median']:.1f} %, min {100 * red['min']:.1f} %, "
-             f"max {100 * red['max']:.1f} % over {red['n']} variants ({red['n_negative']} where the baseline needs less);",
+             f"- total reduction of sum u^2: median {_pct(red['median'])}, min {_pct(red['min'])}, "
+             f"max {_pct(red['max'])} over {red['n']} variants ({red['n_negative']} where the baseline needs less);",
              f"- variants meeting the thresholds (>= {100 * REDUCTION_TOTAL_MIN:.0f} % total and "
              f">= {100 * REDUCTION_EACH_MIN:.0f} % on each input): {int(both.sum())} of {len(variants)};",
              f"- proposed within u_max while the baseline exceeds it: {under['count']} of {under['out_of_feasible']} "
              f"feasible variants ({under['undetermined']} undetermined);",
              f"- baseline tubes that pass the all-t certificate: {summary['n_das_certified']} of {summary['n_variants']};",
              f"- the default baseline (degree {summary['paper_variant']['degree']}, {summary['paper_variant']['sample_dt']} s, "
-             f"seed {summary['paper_variant']['seed']}): {100 * summary['paper_variant']['reduction_total']:.1f} %.", "",
+             f"seed {summary['paper_variant']['seed']}): {_pct(summary['paper_variant']['reduction_total'])}.", "",
              "| degree | sample step (s) | median total reduction over seeds | min | max | baseline peak \\|u\\| (median) |",
              "|---:|---:|---:|---:|---:|---:|"]
     variants = variants.assign(peak=variants[["das_u1_peak", "das_u2_peak"]].max(axis=1))
@@ -138,6 +138,11 @@ def _claimrobustness_section(variants: pd.DataFrame, summary: Mapping) -> list[s
         lines.append(f"| {deg} | {dt:g} | {100 * r.median():.1f} % | {100 * r.min():.1f} % | {100 * r.max():.1f} % | "
                      f"{g['peak'].median():.3f} |")
     return lines + [""]
+
+
+def _pct(v) -> str:
+    """A reduction in percent; n/a where it is undefined (the baseline run did not complete)."""
+    return "n/a (the baseline run did not complete)" if v is None or pd.isna(v) else f"{100 * float(v):.1f} %"
 
 
 def _num(v, fmt="{:.3f}") -> str:

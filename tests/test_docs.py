@@ -1,0 +1,82 @@
+"""The documentation: the API reference builds with warnings as errors, and the
+tutorial's commands (every ``sh`` block of docs/tutorial.md, in order) run as printed."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from workflow_helpers import REPO, copy_repo
+
+BIN = Path(sys.executable).parent
+
+
+def _hook_modules() -> list[str]:
+    spec = importlib.util.spec_from_file_location("api_pages", REPO / "docs/hooks/api_pages.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return [m for mods in module.MODULES.values() for m in mods]
+
+
+def test_api_docs_build_strict(tmp_path):
+    site = tmp_path / "site"
+    env = {**os.environ, "NO_MKDOCS_2_WARNING": "1"}
+    proc = subprocess.run([str(BIN / "mkdocs"), "build", "--strict", "--site-dir", str(site)], cwd=REPO,
+                          capture_output=True, text=True, timeout=600, env=env)  # fmt: skip
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    modules = _hook_modules()
+    documented = {p.parent.name for p in (site / "reference").glob("*/index.html")}
+    assert documented == set(modules) and {p.stem for p in (REPO / "stt").glob("*.py")} - {"__init__"} == set(modules)
+    latex = (site / "reference/latex/index.html").read_text()
+    assert "compile_pdf" in latex and "overfull box" in latex  # rendered from the docstrings
+    assert (site / "tutorial/index.html").is_file()
+
+
+def test_a_module_missing_from_the_list_fails_the_strict_build(tmp_path):
+    work = tmp_path / "repo"
+    for name in ["mkdocs.yml", "docs", "stt"]:
+        src = REPO / name
+        dest = work / name
+        if src.is_dir():
+            shutil.copytree(src, dest, ignore=lambda d, names: [n for n in names if n == "__pycache__"])
+        else:
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            dest.write_bytes(src.read_bytes())
+    (work / "stt/unlisted.py").write_text('"""A module nobody added to the reference."""\n')
+    proc = subprocess.run([str(BIN / "mkdocs"), "build", "--strict", "--site-dir", str(tmp_path / "site")],
+                          cwd=work, capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert proc.returncode != 0
+    assert "missing from docs/hooks/api_pages.py MODULES: unlisted" in proc.stdout + proc.stderr
+
+
+def _tutorial_blocks() -> list[str]:
+    text = (REPO / "docs/tutorial.md").read_text()
+    return re.findall(r"^```sh\n(.*?)^```$", text, flags=re.MULTILINE | re.DOTALL)
+
+
+@pytest.mark.workflow
+def test_tutorial_commands_run_as_printed(tmp_path):
+    blocks = _tutorial_blocks()
+    assert len(blocks) == 7
+    work = copy_repo(tmp_path)
+    env = {**os.environ, "PATH": f"{BIN}{os.pathsep}{os.environ['PATH']}"}
+    outputs = []
+    for k, block in enumerate(blocks):
+        proc = subprocess.run(["bash", "-euo", "pipefail", "-c", block], cwd=work, capture_output=True, text=True,
+                              timeout=900, env=env)  # fmt: skip
+        assert proc.returncode == 0, f"tutorial block {k + 1} failed:\n{block}\n{proc.stdout[-3000:]}{proc.stderr[-3000:]}"
+        outputs.append(proc.stdout + proc.stderr)
+    assert json.loads((work / "proposed.cert.json").read_text())["passed"] is True
+    assert json.loads((work / "das.cert.json").read_text())["passed"] is False
+    assert "das: the certificate failed (exit 1)" in outputs[2]  # what section 3 says
+    assert "status tube_exit" in outputs[3]  # section 4: the baseline's run leaves its tube
+    for name in ["fig1.png", "fig2.png", "effort.csv", "table.tex", "results/my-task/effort.csv",
+                 "paper_figures/my-task/fig1.png", "paper_figures/my-task/reproduction.md"]:  # fmt: skip
+        assert (work / name).stat().st_size > 0, name
