@@ -1,13 +1,16 @@
 # Two commands on a fresh machine (Python >= 3.11 on PATH as python3):
 #   make artifacts   set up .venv and regenerate every artifact with snakemake -j2
 #   make test        set up .venv if missing and run the test suite
+# More: make paper (paper_figures/paper.pdf, needs latexmk + pdflatex), make report
+# (paper_figures/report.zip), make docs (API reference, site/), make cluster (adds the
+# SLURM executor for profiles/slurm).
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 PIP_VERSION := 26.3
 
-.PHONY: artifacts test venv lint bench clean lock
+.PHONY: artifacts test venv lint bench clean lock cluster paper report docs
 
 venv: $(STAMP)
 
@@ -15,8 +18,23 @@ $(STAMP): pyproject.toml constraints.txt
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "Python >= 3.11 is required (set PYTHON=...)")'
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check pip==$(PIP_VERSION)
-	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[workflow,test]"
+	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[workflow,test,docs]"
 	touch $(STAMP)
+
+# The SLURM executor plugin, only for runs through profiles/slurm: loaded, it probes
+# sacct/squeue at every snakemake start (10 s where no controller answers).
+cluster: $(STAMP)
+	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[workflow,test,docs,cluster]"
+
+paper: $(STAMP)
+	$(BIN)/snakemake -j2 paper_figures/paper.pdf
+
+report: $(STAMP)
+	$(BIN)/snakemake -j2
+	$(BIN)/snakemake --report paper_figures/report.zip
+
+docs: $(STAMP)
+	$(BIN)/mkdocs build --strict --site-dir site
 
 artifacts: $(STAMP)
 	$(BIN)/snakemake -j2
@@ -38,4 +56,4 @@ lock: $(STAMP)
 	$(BIN)/python -m pip freeze --exclude-editable > constraints.txt.new && mv constraints.txt.new constraints.txt
 
 clean:
-	rm -rf results paper_figures .snakemake
+	rm -rf results paper_figures .snakemake site

@@ -14,7 +14,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import yaml
-from workflow_helpers import copy_repo, snakemake
+from workflow_helpers import cluster_extra_env, copy_repo, snakemake
 
 from stt.config import ConfigError, validate_config
 from stt.sweep import (
@@ -259,8 +259,8 @@ def test_invalid_sweep_point_is_refused_before_any_job(tmp_path):
 @pytest.mark.workflow
 def test_slurm_profile_dry_run_plans_the_sweep(tmp_path):
     """No sbatch, sinfo or sacct is needed: -n plans the jobs with the profile's resources."""
-    work = copy_repo(tmp_path)
-    proc = snakemake(work, "-n", "--profile", "profiles/slurm", "--configfile", "config/sweeps/u_max.yaml")
+    work, env = copy_repo(tmp_path), cluster_extra_env()
+    proc = snakemake(work, "-n", "--profile", "profiles/slurm", "--configfile", "config/sweeps/u_max.yaml", env=env)
     counts = job_counts(proc)
     assert counts == {"sweep_batch": 2, "sweep_summary": 1, "sweep_plot": 1, "sweep_frontier": 1, "all": 1}, counts
     text = proc.stdout + proc.stderr
@@ -269,7 +269,7 @@ def test_slurm_profile_dry_run_plans_the_sweep(tmp_path):
     for job in batch_jobs:
         resources = next(line for line in job.splitlines() if line.strip().startswith("resources:"))
         assert "runtime=30" in resources and "mem_mb=3000" in resources and "cpus_per_task=1" in resources
-    paper = job_counts(snakemake(work, "-n", "--profile", "profiles/slurm"))
+    paper = job_counts(snakemake(work, "-n", "--profile", "profiles/slurm", env=env))
     assert paper.get("claim_robustness") == 1 and paper.get("synthesize") == 2
 
 

@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import importlib.util
+import os
 import shutil
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = Path(sys.executable).with_name("snakemake")
@@ -24,8 +28,33 @@ def copy_repo(dest: Path) -> Path:
     return dest
 
 
-def snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess:
-    proc = subprocess.run([str(SNAKEMAKE), *args], cwd=workdir, capture_output=True, text=True, timeout=600)
+def snakemake(workdir: Path, *args: str, check: bool = True, env: dict | None = None) -> subprocess.CompletedProcess:
+    proc = subprocess.run([str(SNAKEMAKE), *args], cwd=workdir, capture_output=True, text=True, timeout=600, env=env)
     if check and proc.returncode != 0:
         raise AssertionError(f"snakemake {' '.join(args)} failed:\n{proc.stdout[-4000:]}\n{proc.stderr[-4000:]}")
     return proc
+
+
+#: The `cluster` extra (pyproject.toml), kept out of the venv so that local runs do not
+#: load it: installed once, at the pinned versions, into this directory.
+CLUSTER_EXTRA_DIR = Path(sys.prefix) / "cluster-extra"
+CLUSTER_PACKAGES = ["snakemake-executor-plugin-slurm", "snakemake-executor-plugin-slurm-jobstep"]
+
+
+def cluster_extra_env() -> dict:
+    """Environment in which snakemake finds the SLURM executor (``make cluster`` installs it
+    into the venv instead); skips, saying why, when it can be neither found nor installed.
+    The plugins' own dependencies (numpy, pandas, the snakemake interfaces) are the venv's."""
+    env = dict(os.environ)
+    if importlib.util.find_spec("snakemake_executor_plugin_slurm") is not None:
+        return env
+    marker = CLUSTER_EXTRA_DIR / ".installed"
+    if not marker.is_file():
+        cmd = [sys.executable, "-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--no-deps",
+               "--target", str(CLUSTER_EXTRA_DIR), "-c", str(REPO / "constraints.txt"), *CLUSTER_PACKAGES]
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+        if proc.returncode != 0:
+            pytest.skip(f"cannot install the cluster extra ({' '.join(CLUSTER_PACKAGES)}): {proc.stderr[-500:]}")
+        marker.write_text(" ".join(CLUSTER_PACKAGES) + "\n")
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(CLUSTER_EXTRA_DIR), env.get("PYTHONPATH")]))
+    return env

@@ -3,10 +3,18 @@
 #   snakemake --profile profiles/slurm                                    # the paper run
 #   snakemake --profile profiles/slurm --configfile config/sweeps/u_max.yaml
 # A dry run (-n) plans the jobs without SLURM tools (no sbatch/sinfo/sacct needed).
+# Needs the cluster extra: `make cluster` (pip install -e ".[cluster]").
 # The workflow profile profiles/default (cores: 2, ...) still applies; this one adds the
 # executor. Tables, figures and sweep summaries run on the login node (`localrules:` in
 # workflow/rules/*.smk); everything that synthesizes or simulates is submitted.
 executor: slurm
+# How Snakemake learns that a job has finished. `squeue` asks slurmctld, which keeps a
+# finished job for MinJobAge seconds (300 by default; the plugin falls back to sacct when
+# it is under 3 x the first-check delay): it works on clusters without accounting, where
+# `sacct` never reports the job and the run waits forever. On a site with accounting
+# (slurmdbd; `sacct -X` lists your jobs) set `slurm-status-command: sacct`, which also
+# sees jobs older than MinJobAge.
+slurm-status-command: squeue
 # Jobs run with the Python environment snakemake was started from (shared file system).
 # Without one, add `software-deployment-method: conda` (every rule has conda: envs/stt.yaml).
 # Jobs in the queue at once (a sweep batch is one job; see sweep.batch_size).
