@@ -34,7 +34,7 @@ report: $(STAMP)
 	$(BIN)/snakemake --report paper_figures/report.zip
 
 docs: $(STAMP)
-	$(BIN)/mkdocs build --strict --site-dir site
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
 
 artifacts: $(STAMP)
 	$(BIN)/snakemake -j2
