@@ -78,5 +78,5 @@ def test_tutorial_commands_run_as_printed(tmp_path):
     assert "das: the certificate failed (exit 1)" in outputs[2]  # what section 3 says
     assert "status tube_exit" in outputs[3]  # section 4: the baseline's run leaves its tube
     for name in ["fig1.png", "fig2.png", "effort.csv", "table.tex", "results/my-task/effort.csv",
-                 "paper_figures/my-task/fig1.png", "paper_figures/my-task/reproduction.md"]:  # fmt: skip
+                 "paper_figures/my-task/fig1.png", "paper_figures/my-task/table.tex"]:  # fmt: skip
         assert (work / name).stat().st_size > 0, name

@@ -172,7 +172,8 @@ def test_a_killed_run_reruns_to_completion_with_valid_outputs(tmp_path):
     proc.wait()
     snakemake(work, "--unlock")
     snakemake(work, "-j2")
-    for log in (work / "results/paper/logs").glob("*.mcap"):
+    # A SIGKILL can leave a writer's hidden temporary file (stt.atomic); outputs are the rest.
+    for log in (work / "results/paper/logs").glob("[!.]*.mcap"):
         validate_log(log)
     for doc in list((work / "results/paper").rglob("*.json")):
         json.loads(doc.read_text())
