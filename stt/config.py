@@ -12,7 +12,7 @@ Two layers, both run before any job starts:
 The schema is the one source of defaults. The registry completes it: the names allowed
 in ``methods`` (and ``sweep.methods``) are the registered ones, and a registered method
 that brings its own section schema gets ``synthesis.<name>``. Nothing here imports a
-solver (docs/design.md section 7).
+solver (docs/design.md section 10).
 
 Every message starts with the dotted key that is wrong (``controller.K[0]: ...``).
 """

@@ -4,7 +4,7 @@ Every loader (config, tube, MCAP log) reads through :func:`read_bytes` / :func:`
 so what the operating system reports about a path -- missing, a directory, a symlink
 loop, no permission, not UTF-8 -- reaches the user as one sentence naming the path
 instead of a traceback. :func:`check_outputs` is the command line's guard against
-writing over an input or onto a directory (docs/design.md section 5: bad input exits 2,
+writing over an input or onto a directory (docs/design.md section 7: bad input exits 2,
 and nothing is written).
 """
 

@@ -4,7 +4,7 @@ Each is a frozen, keyword-only dataclass validated on construction; ``from_secti
 reads a validated config section (``synthesis.<method>``), whose defaults come from the
 schema alone (``stt/schemas/config.schema.yaml``). Keeping them here, apart from the
 solvers, lets the config layer check a config without importing CasADi or Z3
-(docs/design.md section 7).
+(docs/design.md section 10).
 
 * :class:`ProposedOptions` -- eq. ``stts_opt``: degree ``d``, ``w_min`` (eq.
   ``stt_opt_tube_width_constr``), ``delta`` (eq. ``stt_opt_ic``), ``k`` and ``d_safe``

@@ -2,7 +2,7 @@
 
 These are the records that the simulator writes, the MCAP layer stores and the analysis
 (effort, compare, plotting, report) reads; nothing here imports a solver or the
-simulator, so analysis code can depend on it alone (docs/design.md section 7).
+simulator, so analysis code can depend on it alone (docs/design.md section 10).
 
 * :class:`SimulationLog` -- one row per controller sample ``t_k``: state ``x``, output
   ``y``, input ``u``, normalized error ``e = (y - c) / w`` (eq. ``error_norm``), tube

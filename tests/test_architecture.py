@@ -1,4 +1,4 @@
-"""The design's never-rules (docs/design.md section 7) and the public API's README example.
+"""The design's never-rules (docs/design.md section 10) and the public API's README example.
 
 ``lint-imports`` checks the import-linter contracts of ``pyproject.toml`` (function-level
 imports included); a copy of the package with forbidden imports added shows that the

@@ -1,4 +1,4 @@
-"""Tests for stt.simulate (with stt.control and stt.dynamics): PPC tracking of tubes.
+"""Tests for stt.simulator (with stt.control, stt.disturbance and stt.systems): PPC tracking of tubes.
 
 The tubes are the one synthesized from config/config.yaml (built once per module) and
 the paper's published tube (reference/paper_published.json, a copy of
