@@ -76,7 +76,7 @@ def test_tutorial_commands_run_as_printed(tmp_path):
     assert json.loads((work / "proposed.cert.json").read_text())["passed"] is True
     assert json.loads((work / "das.cert.json").read_text())["passed"] is False
     assert "das: the certificate failed (exit 1)" in outputs[2]  # what section 3 says
-    assert "status tube_exit" in outputs[3]  # section 4: the baseline's run leaves its tube
+    assert "das: 251 samples, status completed" in outputs[3]  # section 4: both runs stay in their tubes
     for name in ["fig1.png", "fig2.png", "effort.csv", "table.tex", "results/my-task/effort.csv",
                  "paper_figures/my-task/fig1.png", "paper_figures/my-task/table.tex"]:  # fmt: skip
         assert (work / name).stat().st_size > 0, name
