@@ -62,12 +62,19 @@ synthesis:
     # d_safe = 0.1 m leaves >= 0.03 m of true clearance at the samples.
     k: 20.0
     d_safe: 0.1
-    # Obstacle constraints are imposed at t = 0, sample_dt, ..., t_c ("almost
-    # sample-free"); 0.05 s keeps the centre's motion between samples below 0.05 m.
+    # Obstacle avoidance (not the paper's form): "subdivision" proves T(t) clear of
+    # every obstacle for all t on Bernstein pieces, "auto" choosing the pieces
+    # (docs/design.md, "Sample-free avoidance"). "sampled" is the paper's eq.
+    # stt_obs_constr at t = 0, sample_dt, ..., t_c ("almost sample-free"); there
+    # 0.05 s keeps the centre's motion between samples below 0.05 m.
+    avoidance: subdivision
+    pieces: auto
     sample_dt: 0.05
     # alpha of eq. stt_opt_actuator_constraints: "paper" = g_up + g_low (as derived),
     # "conservative" = g_low (see README "Ambiguities").
     alpha_mode: paper
+    # Time limit of each IPOPT solve (s); the paper scenario solves in well under 1 s.
+    timeout_s: 120
     ipopt:
       max_iter: 3000
       tol: 1.0e-8

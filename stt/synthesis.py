@@ -15,27 +15,43 @@ eq. stt_opt_actuator        ``cdot_max,i - wdot_min,i <= alpha_i u_max,i - beta_
 eq. stt_opt_ic              ``||C_0 - y(0)||_2 <= delta``                          (start_point)
 eq. t-ras, T(0) in S        ``S_lo <= C_0 - W_0``, ``C_0 + W_0 <= S_hi``           (start_set)
 eq. stt_opt_tc              ``|C_{d,i} - y_goal,i| + W_{d,i} <= rho_G,i`` per axis (target_set)
-eq. stt_obs_constr          ``(1/k) log sum_j exp(k p_j(t_s)) >= 0`` at samples   (obstacle:<name>)
+eq. t-ras, T(t) in Y        ``Y_lo <= C_j - W_j``, ``C_j + W_j <= Y_hi`` every j  (workspace)
+eq. stt_obs_constr          ``(1/k) log sum_j exp(k p_j) >= lb`` per piece or sample (obstacle:<name>)
 ==========================  ==================================================================
 
-with ``p_j = A_j c(t) - |A_j| w(t) - b_j - d_safe``: ``A_j c - |A_j| w`` is ``min_x A_j x``
+with ``p_j = A_j c - |A_j| w - b_j - d_safe``: ``A_j c - |A_j| w`` is ``min_x A_j x``
 over the box ``c +- w`` (the paper's ``A_j (c +- w)`` with the sign picked per face), so
 ``max_j p_j > 0`` says a face of the obstacle separates it from the box.  The per-axis
 target reading makes eq. ``stt_opt_tc`` exactly ``T(t_c) in T`` for a box target.
+
+Obstacle avoidance (``synthesis.proposed.avoidance``): ``subdivision`` (the default) imposes
+it on Bernstein pieces of ``[0, t_c]`` through epigraph rows on each piece's control points
+(:mod:`stt.avoidance`), which proves ``T(t) cap O = empty`` for every ``t``; ``sampled`` is
+the paper's form, at ``t = 0, sample_dt, ..., t_c`` with samples lifted to variables.
+The speed, width-rate, actuator and workspace rows hold for all ``t`` by the convex-hull
+property of the Bernstein control points (eq. ``stts_derivative``) in both forms.
+
+Strict feasibility.  Every inequality is imposed tightened by ``MARGIN`` (IPOPT returns
+points on the tightened boundary up to its tolerance, far below ``MARGIN``), so the returned
+tube satisfies the untightened inequality exactly.  Where the task leaves no room (a start or
+target set exactly ``2 w_min`` wide on an axis, as in the paper scenario) the tightening
+would make the NLP infeasible; on such an axis the end point is polished instead (``W = w_min``,
+``C`` = the set's centre) and the containment holds up to the rounding of the config's
+decimals (``SNAP_ROUNDING``).  ``success`` means every row holds at tolerance 0 (those rows
+up to ``SNAP_ROUNDING``); :attr:`SynthesisResult.residuals` reports the excess per group.
 
 ``cdot_max`` and ``wdot_min`` appear in no cost term, so (as the paper writes it) the
 solver returns *some* pair that satisfies the constraints, not the tight one; the
 result's stats record them as returned, and :mod:`stt.certificate` reports the true
 ``sup |cdot|`` and ``inf wdot``.
 
-Since the Bernstein derivative's control points are the scaled differences (eq.
-``stts_derivative``), the speed, width-rate and actuator constraints hold for all ``t``
-by the convex-hull property; only obstacle avoidance is sampled.
-
-The NLP is built once per *structure* (``m``, ``d``, number of samples, obstacle face
-counts) with SX symbols and ``nlpsol('ipopt')``; every number a sweep changes (``u_max``,
-``alpha``, ``beta``, ``y(0)``, ``delta``, ``w_min``, ``S``, ``T``, ``t_c``, ``k``,
-``d_safe``, the obstacles' ``A, b``) is an NLP parameter, so later solves reuse it.
+The NLP is built once per *structure* (``m``, ``d``, avoidance form, number of samples or
+pieces, obstacle face counts, workspace or none, IPOPT options) with SX symbols and
+``nlpsol('ipopt')``; every number a sweep changes (``u_max``, ``alpha``, ``beta``, ``y(0)``,
+``delta``, ``w_min``, ``S``, ``T``, ``Y``, ``t_c``, ``k``, ``d_safe``, the obstacles' ``A, b``,
+the pieces' restriction matrices) is an NLP parameter, so later solves reuse it.
+``timeout_s`` is IPOPT's ``max_wall_time`` for each solve; hitting it raises
+:class:`~stt.errors.SynthesisTimeout`.
 """
 
 from __future__ import annotations
@@ -48,11 +64,14 @@ from typing import Any, Mapping
 import casadi as ca
 import numpy as np
 
-from .errors import SynthesisError
+from . import avoidance as av
+from .errors import SynthesisError, SynthesisTimeout
 from .task import SystemBounds, Task, as_axis_vector
 from .tube import BernsteinTube
 
 __all__ = [
+    "MARGIN",
+    "SNAP_ROUNDING",
     "ProposedOptions",
     "ProposedSynthesizer",
     "SynthesisResult",
@@ -61,6 +80,12 @@ __all__ = [
 ]
 
 _SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+_TIMEOUT = ("Maximum_WallTime_Exceeded", "Maximum_CpuTime_Exceeded")
+
+MARGIN = 1e-7
+"""Every inequality row is imposed this much (m, m/s) inside its bound (module docstring)."""
+SNAP_ROUNDING = 1e-12
+"""Allowed excess on a polished end-point row: the rounding of the task's decimals."""
 
 
 @dataclass(frozen=True)
@@ -74,6 +99,9 @@ class ProposedOptions:
     d_safe: float = 0.1
     sample_dt: float = 0.05
     alpha_mode: str = "paper"
+    avoidance: str = "subdivision"
+    pieces: int | str = "auto"
+    timeout_s: float = 120.0
     max_iter: int = 3000
     tol: float = 1e-8
     feasibility_tol: float = 1e-6
@@ -82,14 +110,18 @@ class ProposedOptions:
         where = "synthesis.proposed"
         if not (isinstance(self.degree, int) and not isinstance(self.degree, bool) and self.degree >= 1):
             raise ValueError(f"{where}.degree: must be an integer >= 1, got {self.degree!r}")
-        for name in ("w_min", "delta", "k", "sample_dt", "tol"):
+        for name in ("w_min", "delta", "k", "sample_dt", "tol", "timeout_s"):
             v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"{where}.{name}: must be a positive number, got {v!r}")
         if not (isinstance(self.d_safe, (int, float)) and math.isfinite(self.d_safe) and self.d_safe >= 0):
             raise ValueError(f"{where}.d_safe: must be a number >= 0, got {self.d_safe!r}")
         if self.alpha_mode not in ("paper", "conservative"):
             raise ValueError(f"{where}.alpha_mode: expected 'paper' or 'conservative', got {self.alpha_mode!r}")
+        if self.avoidance not in ("subdivision", "sampled"):
+            raise ValueError(f"{where}.avoidance: expected 'subdivision' or 'sampled', got {self.avoidance!r}")
+        if self.pieces != "auto" and not (isinstance(self.pieces, int) and not isinstance(self.pieces, bool) and self.pieces >= 1):
+            raise ValueError(f"{where}.pieces: expected 'auto' or an integer >= 1, got {self.pieces!r}")
         if not (isinstance(self.max_iter, int) and self.max_iter >= 1):
             raise ValueError(f"{where}.max_iter: must be an integer >= 1, got {self.max_iter!r}")
 
@@ -98,7 +130,7 @@ def proposed_options_from_config(config: Mapping[str, Any]) -> ProposedOptions:
     """Read ``synthesis.proposed`` (with its ``ipopt`` sub-section) into :class:`ProposedOptions`."""
     p = dict(((config.get("synthesis") or {}).get("proposed")) or {})
     ipopt = p.pop("ipopt", None) or {}
-    known = {"degree", "w_min", "delta", "k", "d_safe", "sample_dt", "alpha_mode"}
+    known = {"degree", "w_min", "delta", "k", "d_safe", "sample_dt", "alpha_mode", "avoidance", "pieces", "timeout_s"}
     unknown = sorted(set(p) - known)
     if unknown:
         raise ValueError(f"synthesis.proposed.{unknown[0]}: unknown option")
@@ -126,10 +158,14 @@ class SynthesisResult:
     residuals: dict[str, float]
     options: ProposedOptions
     actuator_margin: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    avoidance: dict = field(default_factory=dict)
+    #: per obstacle, the smoothed rows per piece at the solution and their lower bounds
+    #: (what :func:`stt.avoidance.pieces_to_refine` reads); not part of :attr:`stats`.
+    avoidance_rows: tuple = ()
 
     @property
     def violated(self) -> tuple[str, ...]:
-        return tuple(name for name, r in self.residuals.items() if r > self.options.feasibility_tol)
+        return tuple(name for name, r in self.residuals.items() if r > 0.0)
 
     @property
     def stats(self) -> dict:
@@ -148,6 +184,8 @@ class SynthesisResult:
             "actuator_margin": self.actuator_margin.tolist(),
             "alpha_mode": self.options.alpha_mode,
             "degree": self.options.degree,
+            "avoidance": dict(self.avoidance),
+            "margin": MARGIN,
             "residuals": dict(self.residuals),
         }
 
@@ -156,15 +194,38 @@ def _sample_count(t_c: float, sample_dt: float) -> int:
     return max(2, int(math.ceil(t_c / sample_dt - 1e-9)) + 1)
 
 
+def _pattern(A: np.ndarray) -> tuple[tuple[int, int], ...]:
+    """The non-zero entries of ``A``, column-major (CasADi's order)."""
+    return tuple((int(r), int(c)) for c, r in zip(*np.nonzero(A.T)))
+
+
+def _pattern_sparsity(pattern, rows: int, cols: int) -> ca.Sparsity:
+    return ca.Sparsity.triplet(rows, cols, [r for r, _ in pattern], [c for _, c in pattern])
+
+
+def _first_piece_count(task: Task, options: ProposedOptions) -> int:
+    if options.pieces != "auto":
+        return int(options.pieces)
+    return av.auto_piece_count(task.y0, task.target.center)
+
+
 class ProposedSynthesizer:
     """The NLP of eq. ``stts_opt`` built once for a structure; :meth:`solve` takes the numbers.
 
-    ``face_counts`` is the number of faces of each obstacle, in task order.
+    ``face_counts`` is the number of faces of each obstacle, in task order; ``avoidance`` is
+    ``"sampled"`` (``n_samples`` samples) or ``"subdivision"`` (``n_pieces`` pieces).
     """
 
-    def __init__(self, *, m: int, degree: int, n_samples: int, face_counts: tuple[int, ...], max_iter: int, tol: float):
+    def __init__(self, *, m: int, degree: int, avoidance: str, n_samples: int, n_pieces: int,
+                 face_counts: tuple[int, ...], face_patterns: tuple, workspace: bool, max_iter: int, tol: float,
+                 timeout_s: float):
         t0 = time.perf_counter()
-        self.m, self.degree, self.n_samples, self.face_counts = m, degree, n_samples, tuple(face_counts)
+        self.m, self.degree, self.face_counts = m, degree, tuple(face_counts)
+        self.avoidance, self.n_samples, self.n_pieces, self.workspace = avoidance, n_samples, n_pieces, workspace
+        self._structure = {"m": m, "degree": degree, "avoidance": avoidance, "n_samples": n_samples,
+                           "n_pieces": n_pieces, "face_counts": self.face_counts, "face_patterns": face_patterns,
+                           "workspace": workspace,
+                           "max_iter": max_iter, "tol": tol, "timeout_s": timeout_s}
         d = degree
         n = d + 1
         C = ca.SX.sym("C", m, n)
@@ -180,17 +241,22 @@ class ProposedSynthesizer:
         p_wmin = ca.SX.sym("w_min")
         p_s_lo, p_s_hi = ca.SX.sym("S_lo", m), ca.SX.sym("S_hi", m)
         p_t_lo, p_t_hi = ca.SX.sym("T_lo", m), ca.SX.sym("T_hi", m)
+        p_y_lo, p_y_hi = ca.SX.sym("Y_lo", m), ca.SX.sym("Y_hi", m)
         p_tc = ca.SX.sym("t_c")
         p_k = ca.SX.sym("k")
         p_dsafe = ca.SX.sym("d_safe")
-        obs_A = [ca.SX.sym(f"A{j}", nf, m) for j, nf in enumerate(self.face_counts)]
+        # Only the structurally non-zero entries of each A are symbols (an axis-aligned face
+        # then touches one axis of C and W, halving the Jacobian of the avoidance rows).
+        obs_A = [ca.SX.sym(f"A{j}", _pattern_sparsity(pat, nf, m)) for j, (nf, pat) in enumerate(zip(self.face_counts, face_patterns))]
         obs_b = [ca.SX.sym(f"b{j}", nf) for j, nf in enumerate(self.face_counts)]
-        params = [p_u_max, p_alpha, p_beta, p_y0, p_delta, p_wmin, p_s_lo, p_s_hi, p_t_lo, p_t_hi, p_tc, p_k, p_dsafe]
-        params += [ca.vec(a) for a in obs_A] + obs_b
+        p_R = [ca.SX.sym(f"R{k}", n, n) for k in range(n_pieces)]
+        params = [p_u_max, p_alpha, p_beta, p_y0, p_delta, p_wmin, p_s_lo, p_s_hi, p_t_lo, p_t_hi, p_y_lo, p_y_hi,
+                  p_tc, p_k, p_dsafe]
+        params += [ca.vertcat(*a.nonzeros()) for a in obs_A] + obs_b + [ca.vec(r) for r in p_R]
 
         dC = C[:, 1:] - C[:, :-1]
         dW = W[:, 1:] - W[:, :-1]
-        groups: list[tuple[str, ca.SX, float, float]] = []  # (name, g, lbg, ubg)
+        groups: list[tuple[str, ca.SX, np.ndarray, np.ndarray]] = []  # (name, g, lbg, ubg)
 
         def add(name, expr, lb, ub):
             expr = ca.vec(expr)
@@ -204,35 +270,56 @@ class ProposedSynthesizer:
         add("start_point", ca.sumsqr(C[:, 0] - p_y0) - p_delta**2, -ca.inf, 0.0)
         add("start_set", ca.vertcat(C[:, 0] - W[:, 0] - p_s_lo, p_s_hi - C[:, 0] - W[:, 0]), 0.0, ca.inf)
         add("target_set", ca.vertcat(C[:, d] - W[:, d] - p_t_lo, p_t_hi - C[:, d] - W[:, d]), 0.0, ca.inf)
+        if workspace:  # on every control point, so for all t (convex hull)
+            add("workspace", ca.vertcat(ca.vec(C - W - ca.repmat(p_y_lo, 1, n)), ca.vec(ca.repmat(p_y_hi, 1, n) - C - W)), 0.0, ca.inf)
 
-        tau = np.linspace(0.0, 1.0, n_samples)
-        basis = np.array([[math.comb(d, i) * s**i * (1 - s) ** (d - i) for i in range(n)] for s in tau])  # (S, n)
-        # Lifted samples: Z = (c(t_s), w(t_s)) are variables tied to (C, W) by linear
-        # equalities, so each log-sum-exp depends on 2m variables only and the Hessian
-        # stays block-sparse (an order of magnitude cheaper than the dense form).
-        Zc = ca.SX.sym("Zc", m, n_samples)
-        Zw = ca.SX.sym("Zw", m, n_samples)
-        add("sample_lift", ca.vertcat(ca.vec(Zc - ca.mtimes(C, basis.T)), ca.vec(Zw - ca.mtimes(W, basis.T))), 0.0, 0.0)
-        for j, (A, b) in enumerate(zip(obs_A, obs_b)):
-            nf = self.face_counts[j]
-            # p[f, s] = A_f c_s - |A_f| w_s - b_f - d_safe   (eq. stt_obs_constr)
-            P = ca.mtimes(A, Zc) - ca.mtimes(ca.fabs(A), Zw) - ca.repmat(b, 1, n_samples) - p_dsafe
-            lse = ca.vertcat(*[ca.logsumexp(p_k * P[:, s]) / p_k for s in range(n_samples)]) if nf > 1 else ca.vec(P)
-            add(f"obstacle:{j}", lse, 0.0, ca.inf)
-        self._basis = basis
+        extra_x = []
+        if avoidance == "sampled":
+            tau = np.linspace(0.0, 1.0, n_samples)
+            basis = np.array([[math.comb(d, i) * s**i * (1 - s) ** (d - i) for i in range(n)] for s in tau])  # (S, n)
+            # Lifted samples: Z = (c(t_s), w(t_s)) are variables tied to (C, W) by linear
+            # equalities, so each log-sum-exp depends on 2m variables only and the Hessian
+            # stays block-sparse (an order of magnitude cheaper than the dense form).
+            Zc = ca.SX.sym("Zc", m, n_samples)
+            Zw = ca.SX.sym("Zw", m, n_samples)
+            extra_x = [ca.vec(Zc), ca.vec(Zw)]
+            add("sample_lift", ca.vertcat(ca.vec(Zc - ca.mtimes(C, basis.T)), ca.vec(Zw - ca.mtimes(W, basis.T))), 0.0, 0.0)
+            for j, (A, b) in enumerate(zip(obs_A, obs_b)):
+                nf = self.face_counts[j]
+                # p[f, s] = A_f c_s - |A_f| w_s - b_f - d_safe   (eq. stt_obs_constr)
+                P = ca.mtimes(A, Zc) - ca.mtimes(ca.fabs(A), Zw) - ca.repmat(b, 1, n_samples) - p_dsafe
+                lse = ca.vertcat(*[ca.logsumexp(p_k * P[:, s]) / p_k for s in range(n_samples)]) if nf > 1 else ca.vec(P)
+                add(f"obstacle:{j}", lse, 0.0, ca.inf)
+            self._basis = basis
+        elif self.face_counts:
+            # Lifted pieces: each piece's control points are variables tied to (C, W) by
+            # linear equalities, shared by all obstacles, so each hull row touches 3 variables.
+            Pc = ca.SX.sym("Pc", m, n * n_pieces)
+            Pw = ca.SX.sym("Pw", m, n * n_pieces)
+            extra_x = [ca.vec(Pc), ca.vec(Pw)]
+            add("piece_lift", ca.vertcat(ca.vec(Pc - ca.horzcat(*[ca.mtimes(C, R) for R in p_R])),
+                                         ca.vec(Pw - ca.horzcat(*[ca.mtimes(W, R) for R in p_R]))), 0.0, 0.0)
+            blocks = [(Pc[:, k * n:(k + 1) * n], Pw[:, k * n:(k + 1) * n]) for k in range(n_pieces)]
+            for j, (A, b) in enumerate(zip(obs_A, obs_b)):
+                z = ca.SX.sym(f"z{j}", self.face_counts[j], n_pieces)
+                extra_x.append(ca.vec(z))
+                linear, lse = av.avoidance_rows(blocks, A, b, z, p_k, p_dsafe)
+                add(f"hull:{j}", linear, 0.0, ca.inf)
+                add(f"obstacle:{j}", lse, 0.0, ca.inf)
 
-        x = ca.vertcat(ca.vec(C), ca.vec(W), cdot_max, wdot_min, ca.vec(Zc), ca.vec(Zw))
+        x = ca.vertcat(ca.vec(C), ca.vec(W), cdot_max, wdot_min, *extra_x)
+        self._nvar = x.shape[0]
         f = ca.sumsqr(dC)
         g = ca.vertcat(*[grp[1] for grp in groups])
         self._lbg = np.concatenate([grp[2] for grp in groups])
         self._ubg = np.concatenate([grp[3] for grp in groups])
-        self._group_slices: list[tuple[str, slice]] = []
+        self._group_slices: dict[str, slice] = {}
         offset = 0
         for name, expr, _, _ in groups:
-            self._group_slices.append((name, slice(offset, offset + expr.shape[0])))
+            self._group_slices[name] = slice(offset, offset + expr.shape[0])
             offset += expr.shape[0]
-        self._n_params = [p.shape[0] for p in params]
         nlp = {"x": x, "p": ca.vertcat(*params), "f": f, "g": g}
+        self._g_fun = ca.Function("g", [x, nlp["p"]], [g])
         opts = {
             "ipopt.print_level": 0,
             "ipopt.sb": "yes",
@@ -241,6 +328,9 @@ class ProposedSynthesizer:
             "ipopt.tol": float(tol),
             "ipopt.acceptable_tol": 1e-6,
             "ipopt.mu_strategy": "adaptive",
+            "ipopt.max_wall_time": float(timeout_s),
+            # The tightened bounds are the bounds: no relaxation of them (module docstring).
+            "ipopt.bound_relax_factor": 0.0,
             # Measured on the paper scenario: same iterations and optimum, ~30 % faster
             # factorizations (MUMPS ordering 6 keeps the KKT fronts small).
             "ipopt.mumps_pivot_order": 6,
@@ -253,103 +343,204 @@ class ProposedSynthesizer:
         self.build_time_s = time.perf_counter() - t0
 
     @staticmethod
-    def structure_of(task: Task, options: ProposedOptions) -> dict:
+    def structure_of(task: Task, options: ProposedOptions, *, n_pieces: int | None = None) -> dict:
+        sampled = options.avoidance == "sampled"
         return {
             "m": task.m,
             "degree": options.degree,
-            "n_samples": _sample_count(task.t_c, options.sample_dt),
+            "avoidance": options.avoidance,
+            "n_samples": _sample_count(task.t_c, options.sample_dt) if sampled else 0,
+            "n_pieces": 0 if sampled else (n_pieces or _first_piece_count(task, options)),
             "face_counts": tuple(o.n_faces for o in task.obstacles),
+            "face_patterns": tuple(_pattern(o.A_array) for o in task.obstacles),
+            "workspace": task.workspace is not None,
             "max_iter": options.max_iter,
             "tol": options.tol,
+            "timeout_s": float(options.timeout_s),
         }
 
-    def _initial_guess(self, task: Task, w_min: float, u_lim: np.ndarray) -> np.ndarray:
+    def _breaks(self, breaks) -> np.ndarray:
+        if self.avoidance == "sampled":
+            return np.zeros(0)
+        return av.initial_breaks(self.n_pieces) if breaks is None else np.asarray(breaks, dtype=float)
+
+    def _initial_guess(self, task: Task, w_min: float, mats: np.ndarray) -> np.ndarray:
         """Straight line from ``y(0)`` to the target centre, constant width ``w_min``."""
         m, n = self.m, self._n
         s = np.linspace(0.0, 1.0, n)
         C = np.array(task.y0)[:, None] + (task.target.center - np.array(task.y0))[:, None] * s
         W = np.full((m, n), w_min)
-        speed = np.abs(np.diff(C, axis=1)).max(axis=1) * (n - 1) / task.t_c
-        zc, zw = C @ self._basis.T, W @ self._basis.T
-        return np.concatenate([C.ravel(order="F"), W.ravel(order="F"), speed, np.zeros(m), zc.ravel(order="F"), zw.ravel(order="F")])
+        return self._pack(task, C, W, mats)
 
-    def solve(self, task: Task, bounds: SystemBounds, options: ProposedOptions, *, u_max, raise_on_failure: bool = True) -> SynthesisResult:
-        """Solve eq. ``stts_opt`` for ``task`` with actuator limits ``u_max`` (per axis)."""
-        if self.structure_of(task, options) != {
-            "m": self.m, "degree": self.degree, "n_samples": self.n_samples, "face_counts": self.face_counts,
-            "max_iter": options.max_iter, "tol": options.tol,
-        }:
+    def _pack(self, task: Task, C: np.ndarray, W: np.ndarray, mats: np.ndarray) -> np.ndarray:
+        n = self._n
+        speed = np.abs(np.diff(C, axis=1)).max(axis=1) * (n - 1) / task.t_c
+        wrate = np.minimum(np.diff(W, axis=1).min(axis=1) * (n - 1) / task.t_c, 0.0)
+        parts = [C.ravel(order="F"), W.ravel(order="F"), speed, wrate]
+        if self.avoidance == "sampled":
+            parts += [(C @ self._basis.T).ravel(order="F"), (W @ self._basis.T).ravel(order="F")]
+        elif task.obstacles:
+            parts += [np.hstack([C @ R for R in mats]).ravel(order="F"), np.hstack([W @ R for R in mats]).ravel(order="F")]
+            parts += [av.epigraph_start(C, W, o.A_array, o.b_array, mats).ravel(order="F") for o in task.obstacles]
+        return np.concatenate(parts)
+
+    def _bounds(self, task: Task, options: ProposedOptions) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+        """Tightened ``(lbg, ubg)``, the untightened lower bounds, and the polished axes."""
+        lbg, ubg = self._lbg.copy(), self._ubg.copy()
+        if self.avoidance == "subdivision":
+            for j, obs in enumerate(task.obstacles):
+                # The proof bound of stt.avoidance: max_j z >= max(d_safe - ln(n_f)/k, MARGIN).
+                nf = obs.n_faces
+                lbg[self._group_slices[f"obstacle:{j}"]] = max(0.0, math.log(nf) / options.k - options.d_safe) if nf > 1 else 0.0
+        exact_lbg = lbg.copy()
+        tight = np.isfinite(lbg) & (lbg < ubg)
+        lbg = np.where(np.isfinite(lbg) & tight, lbg + MARGIN, lbg)
+        ubg = np.where(np.isfinite(ubg) & tight, ubg - MARGIN, ubg)
+        m, d = self.m, self.degree
+        snap = {"start": [], "target": []}
+        for key, box, col, group in (("start", task.start, 0, "start_set"), ("target", task.target, d, "target_set")):
+            for i in range(m):
+                if box.half_width[i] - options.w_min < 4 * MARGIN:
+                    snap[key].append(i)
+                    sl = self._group_slices[group]
+                    for row in (sl.start + i, sl.start + m + i):
+                        lbg[row] = exact_lbg[row]
+                    lbg[self._group_slices["width_min"].start + i + m * col] = 0.0
+        return lbg, ubg, exact_lbg, snap
+
+    def _params(self, task: Task, bounds: SystemBounds, options: ProposedOptions, u_max: np.ndarray, mats) -> np.ndarray:
+        alpha, beta = bounds.alpha(options.alpha_mode), bounds.beta()
+        ws = task.workspace
+        y_lo = np.array(ws.lower) if ws is not None else np.zeros(task.m)
+        y_hi = np.array(ws.upper) if ws is not None else np.zeros(task.m)
+        p = [u_max, alpha, beta, np.array(task.y0), [options.delta], [options.w_min],
+             np.array(task.start.lower), np.array(task.start.upper), np.array(task.target.lower), np.array(task.target.upper),
+             y_lo, y_hi, [task.t_c], [options.k], [options.d_safe]]
+        p += [o.A_array.T[o.A_array.T != 0] for o in task.obstacles] + [o.b_array for o in task.obstacles]
+        p += [R.ravel(order="F") for R in mats]
+        return np.concatenate([np.atleast_1d(np.asarray(v, dtype=float)) for v in p])
+
+    def solve(self, task: Task, bounds: SystemBounds, options: ProposedOptions, *, u_max, breaks=None, x0=None,
+              raise_on_failure: bool = True) -> SynthesisResult:
+        """Solve eq. ``stts_opt`` for ``task`` with actuator limits ``u_max`` (per axis).
+
+        ``breaks`` are the piece boundaries in ``tau`` (``n_pieces + 1`` of them; uniform by
+        default); ``x0`` a primal start (the straight line by default).
+        """
+        if self.structure_of(task, options, n_pieces=self.n_pieces or None) != self._structure:
             raise ValueError("this synthesizer was built for a different problem structure")
-        m = task.m
+        m, n = task.m, self._n
         u_max = as_axis_vector(u_max, "controller.u_max", m)
         if np.any(u_max <= 0):
             raise ValueError(f"controller.u_max: must be positive, got {u_max.tolist()}")
-        alpha, beta = bounds.alpha(options.alpha_mode), bounds.beta()
-        p = [u_max, alpha, beta, np.array(task.y0), [options.delta], [options.w_min],
-             np.array(task.start.lower), np.array(task.start.upper), np.array(task.target.lower), np.array(task.target.upper),
-             [task.t_c], [options.k], [options.d_safe]]
-        p += [o.A_array.ravel(order="F") for o in task.obstacles] + [o.b_array for o in task.obstacles]
-        p_val = np.concatenate([np.atleast_1d(np.asarray(v, dtype=float)) for v in p])
-        nvar = 2 * m * self._n + 2 * m + 2 * m * self.n_samples
+        breaks = self._breaks(breaks)
+        mats = av.piece_matrices(self.degree, breaks) if breaks.size else np.zeros((0, n, n))
+        p_val = self._params(task, bounds, options, u_max, mats)
+        lbg, ubg, exact_lbg, snap = self._bounds(task, options)
+        if x0 is None:
+            x0 = self._initial_guess(task, options.w_min, mats)
         t0 = time.perf_counter()
-        sol = self._solver(x0=self._initial_guess(task, options.w_min, u_max), p=p_val, lbg=self._lbg, ubg=self._ubg,
-                           lbx=-np.inf * np.ones(nvar), ubx=np.inf * np.ones(nvar))
+        sol = self._solver(x0=x0, p=p_val, lbg=lbg, ubg=ubg, lbx=-np.inf * np.ones(self._nvar), ubx=np.inf * np.ones(self._nvar))
         solve_time = time.perf_counter() - t0
         st = self._solver.stats()
         status = str(st.get("return_status", "unknown"))
-        xs = np.asarray(sol["x"]).ravel()
-        g = np.asarray(sol["g"]).ravel()
-        viol = np.maximum(np.maximum(self._lbg - g, g - self._ubg), 0.0)
-        residuals = {}
-        for name, sl in self._group_slices:
-            label = name
-            if name.startswith("obstacle:"):
-                label = f"obstacle:{task.obstacles[int(name.split(':')[1])].name}"
-            residuals[label] = float(viol[sl].max()) if viol[sl].size else 0.0
-        n = self._n
+        xs = np.asarray(sol["x"]).ravel().copy()
         C = xs[: m * n].reshape((m, n), order="F")
         W = xs[m * n: 2 * m * n].reshape((m, n), order="F")
+        # Polish the end points the task pins exactly (module docstring).
+        for key, box, col in (("start", task.start, 0), ("target", task.target, n - 1)):
+            for i in snap[key]:
+                W[i, col] = options.w_min
+                C[i, col] = box.center[i]
+        xs[: m * n], xs[m * n: 2 * m * n] = C.ravel(order="F"), W.ravel(order="F")
+        g = np.asarray(self._g_fun(xs, p_val)).ravel()
+        viol = np.maximum(np.maximum(exact_lbg - g, g - self._ubg), 0.0)
+        # Equality rows tie lifted samples to (C, W); the tube is (C, W) itself, so they are
+        # held to IPOPT's tolerance, not to 0.
+        equal = self._lbg == self._ubg
+        viol[equal] = np.maximum(viol[equal] - options.tol, 0.0)
+        for key, group in (("start", "start_set"), ("target", "target_set")):
+            sl = self._group_slices[group]
+            for i in snap[key]:
+                for row in (sl.start + i, sl.start + m + i):
+                    viol[row] = max(viol[row] - SNAP_ROUNDING, 0.0)
+        residuals = {}
+        for name, sl in self._group_slices.items():
+            label = name
+            if ":" in name:
+                kind, j = name.split(":")
+                label = f"{kind}:{task.obstacles[int(j)].name}"
+            residuals[label] = float(viol[sl].max()) if viol[sl].size else 0.0
         cdot_max = xs[2 * m * n: 2 * m * n + m]
         wdot_min = xs[2 * m * n + m: 2 * m * n + 2 * m]
+        alpha, beta = bounds.alpha(options.alpha_mode), bounds.beta()
         margin = alpha * u_max - beta - (cdot_max - wdot_min)
-        tube = BernsteinTube(C, W, task.t_c)
+        info, rows = {"form": self.avoidance}, ()
+        if self.avoidance == "sampled":
+            info["samples"] = self.n_samples
+        else:
+            info["pieces"] = self.n_pieces
+            info["breaks"] = [float(v) for v in breaks]
+            rows = tuple((g[self._group_slices[f"obstacle:{j}"]], exact_lbg[self._group_slices[f"obstacle:{j}"]])
+                         for j in range(len(task.obstacles)))
         result = SynthesisResult(
-            success=status in _SUCCESS and all(r <= options.feasibility_tol for r in residuals.values()),
+            success=status in _SUCCESS and all(r <= 0.0 for r in residuals.values()),
             status=status,
             iterations=int(st.get("iter_count", -1)),
             build_time_s=self.build_time_s,
             solve_time_s=solve_time,
             objective=float(sol["f"]),
-            tube=tube,
+            tube=BernsteinTube(C, W, task.t_c),
             cdot_max=cdot_max,
             wdot_min=wdot_min,
             residuals=residuals,
             options=options,
             actuator_margin=margin,
+            avoidance=info,
+            avoidance_rows=rows,
         )
-        result = replace(result, tube=BernsteinTube(C, W, task.t_c, stats=result.stats))
+        result = _public(result)
         if raise_on_failure and not result.success:
-            violated = result.violated
-            what = ", ".join(f"{v} (by {residuals[v]:.3g})" for v in violated) or "none reported"
-            hint = ""
-            if "actuator" in violated or status in ("Infeasible_Problem_Detected", "Restoration_Failed"):
-                need = np.abs(np.diff(tube.center_points, axis=1)).max(axis=1) * options.degree / task.t_c
-                hint = (f"; the actuator bound alpha*u_max - beta = {(alpha * u_max - beta).round(4).tolist()} "
-                        f"while the tube at the returned point needs cdot_max - wdot_min = {(cdot_max - wdot_min).round(4).tolist()} "
-                        f"(centre speed bound {need.round(4).tolist()})")
-            raise SynthesisError(
-                f"proposed synthesis failed: IPOPT status {status}; constraint groups violated at the returned point: {what}{hint}",
-                status=status, violated=violated, stats=result.stats,
-            )
+            _raise_failure(result, task, alpha * u_max - beta)
         return result
+
+
+def _public(result: SynthesisResult, **extra) -> SynthesisResult:
+    """The result with its tube carrying the stats (and ``extra`` avoidance entries)."""
+    result = replace(result, avoidance=dict(result.avoidance, **extra))
+    C, W = result.tube.center_points, result.tube.width_points
+    return replace(result, tube=BernsteinTube(C, W, result.tube.t_c, stats=result.stats))
+
+
+def _raise_failure(result: SynthesisResult, task: Task, rhs: np.ndarray) -> None:
+    status, residuals, options = result.status, result.residuals, result.options
+    if status in _TIMEOUT:
+        raise SynthesisTimeout(
+            f"proposed synthesis: IPOPT stopped at its time limit of {options.timeout_s:g} s "
+            f"(synthesis.proposed.timeout_s) after {result.iterations} iterations, status {status}",
+            status=status, stats=result.stats,
+        )
+    violated = result.violated
+    what = ", ".join(f"{v} (by {residuals[v]:.3g})" for v in violated) or "none reported"
+    hint = ""
+    if "actuator" in violated or status in ("Infeasible_Problem_Detected", "Restoration_Failed"):
+        tube = result.tube
+        need = np.abs(np.diff(tube.center_points, axis=1)).max(axis=1) * options.degree / task.t_c
+        hint = (f"; the actuator bound alpha*u_max - beta = {rhs.round(4).tolist()} "
+                f"while the tube at the returned point needs cdot_max - wdot_min = "
+                f"{(result.cdot_max - result.wdot_min).round(4).tolist()} (centre speed bound {need.round(4).tolist()})")
+    raise SynthesisError(
+        f"proposed synthesis failed: IPOPT status {status}; constraint groups violated at the returned point: {what}{hint}",
+        status=status, violated=violated, stats=result.stats,
+    )
 
 
 _CACHE: dict[tuple, ProposedSynthesizer] = {}
 
 
-def synthesizer_for(task: Task, options: ProposedOptions) -> ProposedSynthesizer:
+def synthesizer_for(task: Task, options: ProposedOptions, *, n_pieces: int | None = None) -> ProposedSynthesizer:
     """A built synthesizer for this structure, reused across calls in one process."""
-    s = ProposedSynthesizer.structure_of(task, options)
+    s = ProposedSynthesizer.structure_of(task, options, n_pieces=n_pieces)
     key = tuple(s.values())
     if key not in _CACHE:
         _CACHE[key] = ProposedSynthesizer(**s)
@@ -357,5 +548,33 @@ def synthesizer_for(task: Task, options: ProposedOptions) -> ProposedSynthesizer
 
 
 def synthesize_proposed(task: Task, bounds: SystemBounds, options: ProposedOptions, *, u_max, raise_on_failure: bool = True) -> SynthesisResult:
-    """Build (or reuse) the NLP and solve it; raises :class:`SynthesisError` on failure."""
-    return synthesizer_for(task, options).solve(task, bounds, options, u_max=u_max, raise_on_failure=raise_on_failure)
+    """Build (or reuse) the NLP and solve it; raises :class:`SynthesisError` on failure.
+
+    With ``pieces: auto`` a solve whose hull bound is loose on an active piece is followed by
+    up to ``MAX_REFINE_ROUNDS`` warm-started re-solves with those pieces halved
+    (:func:`stt.avoidance.pieces_to_refine`); build and solve times and iterations add up.
+    """
+    synth = synthesizer_for(task, options)
+    result = synth.solve(task, bounds, options, u_max=u_max, raise_on_failure=False)
+    build, solve, iters, rounds = synth.build_time_s, result.solve_time_s, result.iterations, 0
+    if options.avoidance == "subdivision" and options.pieces == "auto" and task.obstacles:
+        breaks = np.asarray(result.avoidance["breaks"])
+        while rounds < av.MAX_REFINE_ROUNDS and result.status in _SUCCESS and solve < options.timeout_s:
+            lse = [r[0] for r in result.avoidance_rows]
+            low = [r[1] for r in result.avoidance_rows]
+            obstacles = [(o.A_array, o.b_array) for o in task.obstacles]
+            todo = av.pieces_to_refine(result.tube.center_points, result.tube.width_points, obstacles, breaks, lse, low)
+            if not todo:
+                break
+            breaks = av.split(breaks, todo)
+            synth = synthesizer_for(task, options, n_pieces=len(breaks) - 1)
+            x0 = synth._pack(task, result.tube.center_points, result.tube.width_points, av.piece_matrices(options.degree, breaks))
+            x0[2 * task.m * synth._n: 2 * task.m * synth._n + 2 * task.m] = np.concatenate([result.cdot_max, result.wdot_min])
+            result = synth.solve(task, bounds, options, u_max=u_max, breaks=breaks, x0=x0, raise_on_failure=False)
+            build, solve, iters, rounds = build + synth.build_time_s, solve + result.solve_time_s, iters + result.iterations, rounds + 1
+    result = replace(result, build_time_s=build, solve_time_s=solve, iterations=iters)
+    result = _public(result, **({"refine_rounds": rounds} if options.avoidance == "subdivision" else {}))
+    if raise_on_failure and not result.success:
+        bounds_rhs = bounds.alpha(options.alpha_mode) * as_axis_vector(u_max, "controller.u_max", task.m) - bounds.beta()
+        _raise_failure(result, task, bounds_rhs)
+    return result

@@ -96,6 +96,29 @@ properties:
           d_safe: {type: number, minimum: 0, default: 0.1}
           sample_dt: {type: number, exclusiveMinimum: 0, default: 0.05}
           alpha_mode: {type: string, enum: [paper, conservative], default: paper}
+          # Obstacle avoidance: "subdivision" proves it for every t on Bernstein pieces
+          # (docs/design.md, "Sample-free avoidance"); "sampled" is the paper's form at
+          # t = 0, sample_dt, ..., t_c (sample_dt is read only by it).
+          avoidance:
+            description: Obstacle avoidance for every t on Bernstein pieces (subdivision) or at samples (sampled, the paper's).
+            type: string
+            enum: [subdivision, sampled]
+            default: subdivision
+          # Pieces of [0, t_c] for avoidance: subdivision; "auto" = one per 0.25 m of
+          # straight-line motion (at least 4), then loose active pieces halved.
+          pieces:
+            description: Number of Bernstein pieces for avoidance subdivision, or auto.
+            oneOf:
+              - {type: integer, minimum: 1, maximum: 1000}
+              - {type: string, enum: [auto]}
+            default: auto
+          # Time limit of each IPOPT solve (its max_wall_time), in seconds; hitting it is
+          # a synthesis timeout (exit 1), like synthesis.das.timeout_s for Z3.
+          timeout_s:
+            description: Time limit in seconds of each IPOPT solve (max_wall_time).
+            type: number
+            exclusiveMinimum: 0
+            default: 120
           ipopt:
             type: object
             additionalProperties: false
