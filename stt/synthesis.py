@@ -203,6 +203,25 @@ def _pattern_sparsity(pattern, rows: int, cols: int) -> ca.Sparsity:
     return ca.Sparsity.triplet(rows, cols, [r for r, _ in pattern], [c for _, c in pattern])
 
 
+def _epigraph_floor(task: Task) -> list[np.ndarray]:
+    """Per obstacle, a lower bound for each face's epigraph variable ``z`` (stt.avoidance).
+
+    Bounded only above (``z <= S_jl``) and ignored by the soft max when its face does not
+    separate, ``z`` would be driven to ``-inf`` by IPOPT's barrier.  The floor is what
+    ``A_j x - b_j - |A_j| w`` takes ten scene radii away (``R`` bounds ``|y(0)|`` and every
+    corner of ``S``, ``T`` and ``Y``; ``w`` up to ``R``): only a tube that far beyond the
+    face plane could meet it, and the proof of avoidance never uses it.
+    """
+    boxes = [task.start, task.target] + ([task.workspace] if task.workspace is not None else [])
+    corners = [np.abs(np.array(b.lower)) for b in boxes] + [np.abs(np.array(b.upper)) for b in boxes]
+    radius = 1.0 + float(np.linalg.norm(np.max(np.vstack(corners + [np.abs(np.array(task.y0))]), axis=0)))
+    floors = []
+    for o in task.obstacles:
+        A, b = o.A_array, o.b_array
+        floors.append(-(10.0 * radius * (np.linalg.norm(A, axis=1) + np.abs(A).sum(axis=1)) + np.abs(b)))
+    return floors
+
+
 def _first_piece_count(task: Task, options: ProposedOptions) -> int:
     if options.pieces != "auto":
         return int(options.pieces)
@@ -308,8 +327,15 @@ class ProposedSynthesizer:
                 add(f"obstacle:{j}", lse, 0.0, ca.inf)
 
         x = ca.vertcat(ca.vec(C), ca.vec(W), cdot_max, wdot_min, *extra_x)
+        self._z_slices = []
+        if avoidance == "subdivision" and self.face_counts:
+            start = 2 * m * n + 2 * m + 2 * m * n * n_pieces
+            for nf in self.face_counts:
+                self._z_slices.append(slice(start, start + nf * n_pieces))
+                start += nf * n_pieces
         self._nvar = x.shape[0]
         f = ca.sumsqr(dC)
+        self._f_fun = ca.Function("f", [x], [f])
         g = ca.vertcat(*[grp[1] for grp in groups])
         self._lbg = np.concatenate([grp[2] for grp in groups])
         self._ubg = np.concatenate([grp[3] for grp in groups])
@@ -335,9 +361,12 @@ class ProposedSynthesizer:
             # factorizations (MUMPS ordering 6 keeps the KKT fronts small).
             "ipopt.mumps_pivot_order": 6,
             "ipopt.mumps_scaling": 0,
-            "ipopt.fast_step_computation": "yes",
             "error_on_fail": False,
         }
+        if avoidance == "sampled":
+            opts["ipopt.fast_step_computation"] = "yes"
+        # Not for subdivision: skipping IPOPT's residual checks there took 37 to 187
+        # iterations instead of 26 on the paper scenario (benchmarks/synthesis.py --explore).
         self._solver = ca.nlpsol("stt_proposed", "ipopt", nlp, opts)
         self._n = n
         self.build_time_s = time.perf_counter() - t0
@@ -384,6 +413,26 @@ class ProposedSynthesizer:
             parts += [av.epigraph_start(C, W, o.A_array, o.b_array, mats).ravel(order="F") for o in task.obstacles]
         return np.concatenate(parts)
 
+    def _polish_lift(self, task: Task, xs: np.ndarray, C: np.ndarray, W: np.ndarray, mats: np.ndarray) -> np.ndarray:
+        """Recompute the lifted variables from ``(C, W)`` so that every row is judged on the tube
+        itself (IPOPT holds the lifting equalities only to its tolerance); an epigraph
+        variable above its recomputed hull minimum is lowered to it."""
+        xs = xs.copy()
+        m, n = self.m, self._n
+        start = 2 * m * n + 2 * m
+        if self.avoidance == "sampled":
+            lifted = [(C @ self._basis.T).ravel(order="F"), (W @ self._basis.T).ravel(order="F")]
+        elif task.obstacles:
+            lifted = [np.hstack([C @ R for R in mats]).ravel(order="F"), np.hstack([W @ R for R in mats]).ravel(order="F")]
+        else:
+            return xs
+        for part in lifted:
+            xs[start: start + part.size] = part
+            start += part.size
+        for sl, o in zip(self._z_slices, task.obstacles):
+            xs[sl] = np.minimum(xs[sl], av.epigraph_start(C, W, o.A_array, o.b_array, mats).ravel(order="F"))
+        return xs
+
     def _bounds(self, task: Task, options: ProposedOptions) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
         """Tightened ``(lbg, ubg)``, the untightened lower bounds, and the polished axes."""
         lbg, ubg = self._lbg.copy(), self._ubg.copy()
@@ -406,6 +455,10 @@ class ProposedSynthesizer:
                     for row in (sl.start + i, sl.start + m + i):
                         lbg[row] = exact_lbg[row]
                     lbg[self._group_slices["width_min"].start + i + m * col] = 0.0
+                    if "workspace" in self._group_slices:  # Y may touch S or T there
+                        ws = self._group_slices["workspace"].start
+                        for row in (ws + i + m * col, ws + m * (d + 1) + i + m * col):
+                            lbg[row] = exact_lbg[row]
         return lbg, ubg, exact_lbg, snap
 
     def _params(self, task: Task, bounds: SystemBounds, options: ProposedOptions, u_max: np.ndarray, mats) -> np.ndarray:
@@ -440,7 +493,10 @@ class ProposedSynthesizer:
         if x0 is None:
             x0 = self._initial_guess(task, options.w_min, mats)
         t0 = time.perf_counter()
-        sol = self._solver(x0=x0, p=p_val, lbg=lbg, ubg=ubg, lbx=-np.inf * np.ones(self._nvar), ubx=np.inf * np.ones(self._nvar))
+        lbx = np.full(self._nvar, -np.inf)
+        for sl, lo in zip(self._z_slices, _epigraph_floor(task)):
+            lbx[sl] = np.tile(lo, self.n_pieces)
+        sol = self._solver(x0=np.maximum(x0, lbx), p=p_val, lbg=lbg, ubg=ubg, lbx=lbx, ubx=np.full(self._nvar, np.inf))
         solve_time = time.perf_counter() - t0
         st = self._solver.stats()
         status = str(st.get("return_status", "unknown"))
@@ -453,12 +509,11 @@ class ProposedSynthesizer:
                 W[i, col] = options.w_min
                 C[i, col] = box.center[i]
         xs[: m * n], xs[m * n: 2 * m * n] = C.ravel(order="F"), W.ravel(order="F")
+        xs = self._polish_lift(task, xs, C, W, mats)
         g = np.asarray(self._g_fun(xs, p_val)).ravel()
         viol = np.maximum(np.maximum(exact_lbg - g, g - self._ubg), 0.0)
-        # Equality rows tie lifted samples to (C, W); the tube is (C, W) itself, so they are
-        # held to IPOPT's tolerance, not to 0.
         equal = self._lbg == self._ubg
-        viol[equal] = np.maximum(viol[equal] - options.tol, 0.0)
+        viol[equal] = np.maximum(viol[equal] - SNAP_ROUNDING, 0.0)
         for key, group in (("start", "start_set"), ("target", "target_set")):
             sl = self._group_slices[group]
             for i in snap[key]:
@@ -489,7 +544,7 @@ class ProposedSynthesizer:
             iterations=int(st.get("iter_count", -1)),
             build_time_s=self.build_time_s,
             solve_time_s=solve_time,
-            objective=float(sol["f"]),
+            objective=float(self._f_fun(xs)),
             tube=BernsteinTube(C, W, task.t_c),
             cdot_max=cdot_max,
             wdot_min=wdot_min,
