@@ -18,8 +18,16 @@ On the paper scenario (``config/config.yaml``, degree 7, default sampling) it pr
    synthesized tube with the unsaturated controller, at ``dt = control_period = 1 ms``
    and at the config's control period.
 
-The last line is JSON: ``{"solve_ms_median", "opti_ratio", "sim_realtime_factor"}``
-(the simulation factor at ``dt = control_period = 1 ms``).
+4. both avoidance forms (``subdivision``, the default, and the paper's ``sampled``) on the
+   paper scenario and on the issue's larger cases, each built from an empty synthesizer
+   cache and solved once through :func:`stt.synthesis.synthesize_proposed`: 16 small box
+   obstacles (a 5 x 5 grid minus the boxes near S and T), ``t_c`` = 30 s, 240 s and 1000 s
+   (the sampled form at 1000 s is skipped: 20001 samples; ``--quick`` also skips it at 240 s).
+
+The last line is JSON: ``solve_ms_median`` (the default form, paper scenario), ``opti_ratio``
+(Opti / ours, both the sampled NLP), ``sim_realtime_factor`` (at ``dt = control_period = 1 ms``)
+and ``cases``: per case and form ``build_s``, ``solve_s``, ``total_s``, ``iterations``,
+``status``, ``success`` and ``pieces`` or ``samples``.
 
 ``--explore`` also times the same built NLP (its ``oracle()``) under other IPOPT options,
 interleaved, from the same cold start, and flags which keep the optimum (objective within
@@ -37,15 +45,17 @@ import math
 import statistics
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 import yaml
 
+from stt import synthesis as synthesis_module
 from stt.simulate import SimulationOptions, controller_from_config, simulate, simulation_options_from_config
-from stt.synthesis import proposed_options_from_config, synthesizer_for
-from stt.task import system_bounds_from_config, task_from_config
+from stt.synthesis import proposed_options_from_config, synthesize_proposed, synthesizer_for
+from stt.task import Polytope, Task, system_bounds_from_config, task_from_config
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "config" / "config.yaml"
@@ -235,11 +245,63 @@ def explore_ipopt_options(task, bounds, options, u_max, rounds=7):
         )
 
 
+def grid_obstacles(task, *, n=16, side=0.2, pitch=1.25, keep_out=0.6):
+    """``n`` boxes of side ``side`` on a 5 x 5 grid, none within ``keep_out`` of S or T."""
+    out = []
+    for i in range(5):
+        for j in range(5):
+            c = np.array([0.5 + pitch * i, 0.5 + pitch * j])
+            lo, hi = c - side / 2, c + side / 2
+            near = any(np.all(lo - keep_out < np.array(b.upper)) and np.all(hi + keep_out > np.array(b.lower))
+                       for b in (task.start, task.target))
+            if not near and len(out) < n:
+                out.append(Polytope.from_box(tuple(lo), tuple(hi), name=f"grid{i}{j}"))
+    return tuple(out)
+
+
+def time_case(task, bounds, options, u_max):
+    """One cold solve (empty synthesizer cache) through synthesize_proposed."""
+    synthesis_module._CACHE.clear()
+    t0 = time.perf_counter()
+    r = synthesize_proposed(task, bounds, options, u_max=u_max, raise_on_failure=False)
+    total = time.perf_counter() - t0
+    out = {"build_s": round(r.build_time_s, 4), "solve_s": round(r.solve_time_s, 4), "total_s": round(total, 4),
+           "iterations": r.iterations, "status": r.status, "success": r.success}
+    out.update({k: v for k, v in r.avoidance.items() if k in ("pieces", "samples", "refine_rounds")})
+    return out
+
+
+def time_cases(task, bounds, options, u_max, quick: bool) -> dict:
+    cases = {
+        "paper": task,
+        "obstacles_16": Task(task.start, task.target, grid_obstacles(task), task.t_c, task.y0, task.workspace),
+        "t_c_30": Task(task.start, task.target, task.obstacles, 30.0, task.y0, task.workspace),
+        "t_c_240": Task(task.start, task.target, task.obstacles, 240.0, task.y0, task.workspace),
+        "t_c_1000": Task(task.start, task.target, task.obstacles, 1000.0, task.y0, task.workspace),
+    }
+    out = {}
+    for name, case in cases.items():
+        out[name] = {}
+        for form in ("subdivision", "sampled"):
+            if form == "sampled" and (case.t_c >= 1000 or (quick and case.t_c >= 240)):
+                out[name][form] = {"skipped": f"{math.ceil(case.t_c / options.sample_dt) + 1} samples"}
+                print(f"[cases] {name:13s} {form:11s} skipped ({out[name][form]['skipped']})")
+                continue
+            r = time_case(case, bounds, replace(options, avoidance=form), u_max)
+            out[name][form] = r
+            size = f"{r.get('pieces', r.get('samples'))} {'pieces' if 'pieces' in r else 'samples'}"
+            print(f"[cases] {name:13s} {form:11s} build {r['build_s']:.3f} s, solve {r['solve_s']:.3f} s, total "
+                  f"{r['total_s']:.3f} s; {r['iterations']} iterations; {size}; {r['status']} (success {r['success']})")
+    return out
+
+
 def main() -> int:
     config = yaml.safe_load(CONFIG.read_text())
     task = task_from_config(config)
     bounds = system_bounds_from_config(config, task.m)
-    options = proposed_options_from_config(config)
+    default_options = proposed_options_from_config(config)
+    # Parts 1-2 compare the sampled NLP with the same NLP in Opti; part 4 times both forms.
+    options = replace(default_options, avoidance="sampled")
     u_max = config["controller"]["u_max"]
     print(
         f"casadi {ca.__version__}; paper scenario {CONFIG.relative_to(ROOT)}: degree {options.degree}, "
@@ -310,14 +372,31 @@ def main() -> int:
 
     if "--explore" in sys.argv[1:]:
         explore_ipopt_options(task, bounds, options, u_max)
+        explore_ipopt_options(task, bounds, default_options, u_max)
+
+    # 4. the default (subdivision) form on the paper scenario, then every case in both forms
+    res_sub, times_sub, build_sub, synth_sub, _ = time_proposed(task, bounds, default_options, u_max)
+    sub_med = statistics.median(times_sub)
+    print(
+        f"[subdivision] build {build_sub:.3f} s; {synth_sub.n_pieces} pieces; {N_SOLVES} cold-start solves: median "
+        f"{_ms(sub_med)}, min {_ms(min(times_sub))}; {res_sub.iterations} IPOPT iterations; objective "
+        f"{res_sub.objective:.10f} (sampled {res.objective:.10f}); per solve {sub_med / solve_med:.2f}x the sampled form"
+    )
+    cases = time_cases(task, bounds, default_options, u_max, "--quick" in sys.argv[1:])
 
     print(
         json.dumps(
             {
-                "solve_ms_median": round(solve_med * 1e3, 3),
+                "solve_ms_median": round(sub_med * 1e3, 3),
+                "build_s": round(build_sub, 4),
+                "sampled_solve_ms_median": round(solve_med * 1e3, 3),
+                "sampled_build_s": round(build_s, 4),
+                "opti_solve_ms_median": round(opti_med * 1e3, 3),
                 "opti_ratio": round(ratio, 2),
                 "sim_realtime_factor": round(factor_1ms, 2),
-            }
+                "cases": cases,
+            },
+            sort_keys=True,
         )
     )
     return 0

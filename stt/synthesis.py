@@ -450,11 +450,13 @@ class ProposedSynthesizer:
         for key, box, col, group in (("start", task.start, 0, "start_set"), ("target", task.target, d, "target_set")):
             for i in range(m):
                 if box.half_width[i] - options.w_min < 4 * MARGIN:
+                    # The three rows pin C and W there; as rows they would be degenerate
+                    # (LICQ fails and IPOPT wanders), so they are dropped and the two
+                    # variables fixed instead (see solve).
                     snap[key].append(i)
                     sl = self._group_slices[group]
-                    for row in (sl.start + i, sl.start + m + i):
-                        lbg[row] = exact_lbg[row]
-                    lbg[self._group_slices["width_min"].start + i + m * col] = 0.0
+                    for row in (sl.start + i, sl.start + m + i, self._group_slices["width_min"].start + i + m * col):
+                        lbg[row] = -np.inf
                     if "workspace" in self._group_slices:  # Y may touch S or T there
                         ws = self._group_slices["workspace"].start
                         for row in (ws + i + m * col, ws + m * (d + 1) + i + m * col):
@@ -493,10 +495,14 @@ class ProposedSynthesizer:
         if x0 is None:
             x0 = self._initial_guess(task, options.w_min, mats)
         t0 = time.perf_counter()
-        lbx = np.full(self._nvar, -np.inf)
+        lbx, ubx = np.full(self._nvar, -np.inf), np.full(self._nvar, np.inf)
+        for key, box, col in (("start", task.start, 0), ("target", task.target, n - 1)):
+            for i in snap[key]:
+                lbx[i + m * col] = ubx[i + m * col] = box.center[i]
+                lbx[m * n + i + m * col] = ubx[m * n + i + m * col] = options.w_min
         for sl, lo in zip(self._z_slices, _epigraph_floor(task)):
             lbx[sl] = np.tile(lo, self.n_pieces)
-        sol = self._solver(x0=np.maximum(x0, lbx), p=p_val, lbg=lbg, ubg=ubg, lbx=lbx, ubx=np.full(self._nvar, np.inf))
+        sol = self._solver(x0=np.clip(x0, lbx, ubx), p=p_val, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx)
         solve_time = time.perf_counter() - t0
         st = self._solver.stats()
         status = str(st.get("return_status", "unknown"))
