@@ -25,7 +25,8 @@ Piece layout (``pieces: auto``): ``ceil(L / PIECE_MOTION)`` uniform pieces with 
 straight-line distance from ``y(0)`` to the target's centre (so the count does not grow with
 ``t_c``), then pieces whose avoidance row is active and whose hull bound is more than
 ``REFINE_GAP`` below the clearance actually attained are halved and the NLP re-solved warm
-(:func:`pieces_to_refine`).
+(:func:`pieces_to_refine`); after a failed solve every piece is halved and the NLP re-solved
+cold (:func:`stt.synthesis.synthesize_proposed`).
 """
 
 from __future__ import annotations

@@ -442,9 +442,9 @@ class ProposedSynthesizer:
                 nf = obs.n_faces
                 lbg[self._group_slices[f"obstacle:{j}"]] = max(0.0, math.log(nf) / options.k - options.d_safe) if nf > 1 else 0.0
         exact_lbg = lbg.copy()
-        tight = np.isfinite(lbg) & (lbg < ubg)
-        lbg = np.where(np.isfinite(lbg) & tight, lbg + MARGIN, lbg)
-        ubg = np.where(np.isfinite(ubg) & tight, ubg - MARGIN, ubg)
+        inequality = lbg < ubg
+        lbg = np.where(np.isfinite(lbg) & inequality, lbg + MARGIN, lbg)
+        ubg = np.where(np.isfinite(ubg) & inequality, ubg - MARGIN, ubg)
         m, d = self.m, self.degree
         snap = {"start": [], "target": []}
         for key, box, col, group in (("start", task.start, 0, "start_set"), ("target", task.target, d, "target_set")):
@@ -612,25 +612,32 @@ def synthesize_proposed(task: Task, bounds: SystemBounds, options: ProposedOptio
     """Build (or reuse) the NLP and solve it; raises :class:`SynthesisError` on failure.
 
     With ``pieces: auto`` a solve whose hull bound is loose on an active piece is followed by
-    up to ``MAX_REFINE_ROUNDS`` warm-started re-solves with those pieces halved
-    (:func:`stt.avoidance.pieces_to_refine`); build and solve times and iterations add up.
+    a warm-started re-solve with those pieces halved (:func:`stt.avoidance.pieces_to_refine`),
+    and a failed solve by a cold re-solve with every piece halved; at most
+    ``MAX_REFINE_ROUNDS`` rounds.  Build and solve times and iterations add up.
     """
     synth = synthesizer_for(task, options)
     result = synth.solve(task, bounds, options, u_max=u_max, raise_on_failure=False)
     build, solve, iters, rounds = synth.build_time_s, result.solve_time_s, result.iterations, 0
     if options.avoidance == "subdivision" and options.pieces == "auto" and task.obstacles:
         breaks = np.asarray(result.avoidance["breaks"])
-        while rounds < av.MAX_REFINE_ROUNDS and result.status in _SUCCESS and solve < options.timeout_s:
-            lse = [r[0] for r in result.avoidance_rows]
-            low = [r[1] for r in result.avoidance_rows]
-            obstacles = [(o.A_array, o.b_array) for o in task.obstacles]
-            todo = av.pieces_to_refine(result.tube.center_points, result.tube.width_points, obstacles, breaks, lse, low)
-            if not todo:
-                break
-            breaks = av.split(breaks, todo)
-            synth = synthesizer_for(task, options, n_pieces=len(breaks) - 1)
-            x0 = synth._pack(task, result.tube.center_points, result.tube.width_points, av.piece_matrices(options.degree, breaks))
-            x0[2 * task.m * synth._n: 2 * task.m * synth._n + 2 * task.m] = np.concatenate([result.cdot_max, result.wdot_min])
+        while rounds < av.MAX_REFINE_ROUNDS and result.status not in _TIMEOUT and solve < options.timeout_s:
+            x0 = None
+            if not result.success:
+                # The hulls may be too loose for a tight task: halve every piece, cold start.
+                breaks = av.split(breaks, list(range(len(breaks) - 1)))
+                synth = synthesizer_for(task, options, n_pieces=len(breaks) - 1)
+            else:
+                lse = [r[0] for r in result.avoidance_rows]
+                low = [r[1] for r in result.avoidance_rows]
+                obstacles = [(o.A_array, o.b_array) for o in task.obstacles]
+                todo = av.pieces_to_refine(result.tube.center_points, result.tube.width_points, obstacles, breaks, lse, low)
+                if not todo:
+                    break
+                breaks = av.split(breaks, todo)
+                synth = synthesizer_for(task, options, n_pieces=len(breaks) - 1)
+                x0 = synth._pack(task, result.tube.center_points, result.tube.width_points, av.piece_matrices(options.degree, breaks))
+                x0[2 * task.m * synth._n: 2 * task.m * synth._n + 2 * task.m] = np.concatenate([result.cdot_max, result.wdot_min])
             result = synth.solve(task, bounds, options, u_max=u_max, breaks=breaks, x0=x0, raise_on_failure=False)
             build, solve, iters, rounds = build + synth.build_time_s, solve + result.solve_time_s, iters + result.iterations, rounds + 1
     result = replace(result, build_time_s=build, solve_time_s=solve, iterations=iters)
