@@ -21,7 +21,7 @@ On the paper scenario (``config/config.yaml``, degree 7, default sampling) it pr
 4. both avoidance forms (``subdivision``, the default, and the paper's ``sampled``) on the
    paper scenario and on the issue's larger cases, each built from an empty synthesizer
    cache and solved once through :func:`stt.synthesis.synthesize_proposed`: 16 small box
-   obstacles (a 5 x 5 grid minus the boxes near S and T), ``t_c`` = 30 s, 240 s and 1000 s
+   obstacles off the straight path (:func:`grid_obstacles`), ``t_c`` = 30 s, 240 s and 1000 s
    (the sampled form at 1000 s is skipped: 20001 samples; ``--quick`` also skips it at 240 s).
 
 The last line is JSON: ``solve_ms_median`` (the default form, paper scenario), ``opti_ratio``
@@ -245,15 +245,24 @@ def explore_ipopt_options(task, bounds, options, u_max, rounds=7):
         )
 
 
-def grid_obstacles(task, *, n=16, side=0.2, pitch=1.25, keep_out=0.6):
-    """``n`` boxes of side ``side`` on a 5 x 5 grid, none within ``keep_out`` of S or T."""
+def grid_obstacles(task, *, n=16, side=0.2, pitch=0.75, keep_out=0.75):
+    """``n`` boxes of side ``side`` on a grid of pitch ``pitch``, none within ``keep_out`` of S
+    or T or of the straight line from ``y(0)`` to the target's centre.
+
+    A grid across that line (1.25 m pitch, 0.1 m boxes) was infeasible for both forms from
+    the straight-line start (IPOPT: Infeasible_Problem_Detected), so the obstacles are off
+    the path: the case measures what 16 obstacles cost, not a harder route.
+    """
+    a, b = np.array(task.y0), task.target.center
     out = []
-    for i in range(5):
-        for j in range(5):
-            c = np.array([0.5 + pitch * i, 0.5 + pitch * j])
+    for i in range(8):
+        for j in range(8):
+            c = np.array([0.3 + pitch * i, 0.3 + pitch * j])
             lo, hi = c - side / 2, c + side / 2
-            near = any(np.all(lo - keep_out < np.array(b.upper)) and np.all(hi + keep_out > np.array(b.lower))
-                       for b in (task.start, task.target))
+            near = any(np.all(lo - keep_out < np.array(bx.upper)) and np.all(hi + keep_out > np.array(bx.lower))
+                       for bx in (task.start, task.target))
+            s = np.clip(np.dot(c - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+            near = near or np.linalg.norm(c - (a + s * (b - a))) < keep_out + side
             if not near and len(out) < n:
                 out.append(Polytope.from_box(tuple(lo), tuple(hi), name=f"grid{i}{j}"))
     return tuple(out)

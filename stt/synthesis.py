@@ -613,18 +613,23 @@ def synthesize_proposed(task: Task, bounds: SystemBounds, options: ProposedOptio
 
     With ``pieces: auto`` a solve whose hull bound is loose on an active piece is followed by
     a warm-started re-solve with those pieces halved (:func:`stt.avoidance.pieces_to_refine`),
-    and a failed solve by a cold re-solve with every piece halved; at most
+    and a failed solve by a cold re-solve with every piece halved (once); at most
     ``MAX_REFINE_ROUNDS`` rounds.  Build and solve times and iterations add up.
     """
     synth = synthesizer_for(task, options)
     result = synth.solve(task, bounds, options, u_max=u_max, raise_on_failure=False)
     build, solve, iters, rounds = synth.build_time_s, result.solve_time_s, result.iterations, 0
+    halved = False
     if options.avoidance == "subdivision" and options.pieces == "auto" and task.obstacles:
         breaks = np.asarray(result.avoidance["breaks"])
         while rounds < av.MAX_REFINE_ROUNDS and result.status not in _TIMEOUT and solve < options.timeout_s:
             x0 = None
             if not result.success:
-                # The hulls may be too loose for a tight task: halve every piece, cold start.
+                # The hulls may be too loose for a tight task: halve every piece, cold start
+                # (once: an infeasible task would otherwise cost ever larger solves).
+                if halved:
+                    break
+                halved = True
                 breaks = av.split(breaks, list(range(len(breaks) - 1)))
                 synth = synthesizer_for(task, options, n_pieces=len(breaks) - 1)
             else:

@@ -158,3 +158,21 @@ def test_schema_defaults(config):
         cfg["synthesis"]["proposed"].pop(key, None)
     p = validate_config(cfg)["synthesis"]["proposed"]
     assert (p["avoidance"], p["pieces"], p["timeout_s"]) == ("subdivision", "auto", 120)
+
+
+def test_auto_pieces_recover_a_tight_task_by_halving_every_piece(config, task, bounds):
+    # t_c = 5.5 s with alpha = g_low (the robustness study's "tight" task): 23 pieces are
+    # too loose for the tight actuator bound, twice as many are not.
+    options = dataclasses.replace(proposed_options_from_config(config), alpha_mode="conservative")
+    tight = Task(task.start, task.target, task.obstacles, 5.5, task.y0, task.workspace)
+    fixed = synthesize_proposed(tight, bounds, dataclasses.replace(options, pieces=23), u_max=1.0, raise_on_failure=False)
+    assert not fixed.success
+    auto = synthesize_proposed(tight, bounds, options, u_max=1.0)
+    assert auto.avoidance["pieces"] >= 46 and auto.avoidance["refine_rounds"] >= 1
+    assert _certify(auto, tight, bounds, options, tol=1e-15).passed
+
+
+def test_every_inequality_keeps_the_margin(config, task, bounds):
+    options = dataclasses.replace(proposed_options_from_config(config), alpha_mode="conservative")
+    result = synthesize_proposed(task, bounds, options, u_max=0.8)
+    assert np.all(result.actuator_margin >= 0.5 * MARGIN), result.actuator_margin
