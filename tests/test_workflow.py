@@ -172,8 +172,11 @@ def test_a_killed_run_reruns_to_completion_with_valid_outputs(tmp_path):
     proc.wait()
     snakemake(work, "--unlock")
     snakemake(work, "-j2")
+    # A SIGKILL can leave a writer's hidden temporary (stt/atomic.py: ".<name>.<random>.mcap",
+    # never an output name); every output log must be valid.
     for log in (work / "results/paper/logs").glob("*.mcap"):
-        validate_log(log)
+        if not log.name.startswith("."):
+            validate_log(log)
     for doc in list((work / "results/paper").rglob("*.json")):
         json.loads(doc.read_text())
     missing = [a for a in ARTIFACTS if not (work / a).is_file()]
