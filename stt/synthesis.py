@@ -365,8 +365,8 @@ class ProposedSynthesizer:
         }
         if avoidance == "sampled":
             opts["ipopt.fast_step_computation"] = "yes"
-        # Not for subdivision: skipping IPOPT's residual checks there took 37 to 187
-        # iterations instead of 26 on the paper scenario (benchmarks/synthesis.py --explore).
+        # Not for subdivision: skipping IPOPT's residual checks there took the paper
+        # scenario from 26 iterations to between 37 and 187 in our measurements.
         self._solver = ca.nlpsol("stt_proposed", "ipopt", nlp, opts)
         self._n = n
         self.build_time_s = time.perf_counter() - t0
