@@ -55,11 +55,11 @@ BOX_SIZE_M = 0.8
 SAMPLING_READINGS = (
     ("as-read", "stt_obs_constr",
      "obstacles imposed at samples every 0.05 s (synthesis.proposed.sample_dt), k = 20, d_safe = 0.1",
-     None, {"sample_dt": 0.05}),
+     None, {"avoidance": "sampled", "sample_dt": 0.05}),
     ("coarse-samples", "stt_obs_constr",
      "obstacles imposed at samples every 0.05 s",
      "samples every 0.25 s (the three contact times fitted from stationarity, 2.26, 3.73 and 6.28 s, lie within 0.03 s of multiples of 0.25 s)",
-     {"sample_dt": 0.25}),
+     {"avoidance": "sampled", "sample_dt": 0.25}),
 )
 COST_READINGS = {
     "differences": ("stts_opt_cost_func_desc", "J = sum_i ||C_{i+1} - C_i||^2, as printed (the NLP's cost)"),

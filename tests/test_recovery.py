@@ -28,7 +28,7 @@ T_C = 7.5
 @pytest.fixture(scope="module")
 def coarse(config):
     """The NLP with obstacle samples every 0.25 s: 31 samples, so each solve is fast."""
-    return dataclasses.replace(proposed_options_from_config(config), sample_dt=0.25)
+    return dataclasses.replace(proposed_options_from_config(config), avoidance="sampled", sample_dt=0.25)
 
 
 @pytest.mark.parametrize("cost", COSTS)
