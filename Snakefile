@@ -2,6 +2,7 @@
 # Synthesis for Temporal Reach-Avoid-Stay Tasks", from one config.
 #   snakemake -j2                                   # the paper run
 #   snakemake -j2 --configfile config/sweeps/u_max.yaml   # a sweep (see README)
+#   snakemake -j2 --configfile config/populations/paper.yaml   # a population (see README)
 from snakemake.utils import min_version
 
 min_version("9.0")
@@ -15,10 +16,16 @@ include: "workflow/rules/simulation.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/robustness.smk"
 include: "workflow/rules/sweep.smk"
+include: "workflow/rules/population.smk"
 
 
-# A config with a `sweep` section (config/sweeps/*.yaml) builds that sweep instead.
+# A config with a `sweep` section (config/sweeps/*.yaml) builds that sweep instead, one
+# with a `population` section (config/populations/*.yaml) that population.
 rule all:
     default_target: True
     input:
-        sweep_artifacts() if "sweep" in config else paper_artifacts(),
+        (
+            sweep_artifacts()
+            if "sweep" in config
+            else population_artifacts() if "population" in config else paper_artifacts()
+        ),

@@ -72,9 +72,11 @@ synthesis:
       max_iter: 3000
       tol: 1.0e-8
   das:
-    # Das et al.'s public examples use monomial bounds of degree 3 to 5 and sample
-    # steps of 0.25 to 0.6 s; degree 5 at 0.5 s solves in about 10 ms here (degree 7 at
-    # 0.25 s in about 0.6 s, at 0.1 s in about 25 s).
+    # Das et al.'s final box-tube scripts all use monomial bounds of degree 5; their
+    # omnidirectional-robot script samples every 0.35 s and 0.6 s with full widths
+    # 0.42 to 0.45 m (that variant: obstacle_test: diagonal, time_basis: seconds, see
+    # config/populations/paper.yaml). Degree 5 at 0.5 s solves in about 10 ms here
+    # (degree 7 at 0.25 s in about 0.6 s, at 0.1 s in about 25 s).
     degree: 5
     sample_dt: 0.5
     # Full widths gamma_U - gamma_L (strict bounds, as the authors write them):

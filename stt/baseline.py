@@ -3,10 +3,13 @@
 The method as its authors run it (docs/design.md section 3), mapped to code:
 
 * per output axis ``i`` a lower and an upper bound ``gamma_L,i(t)``, ``gamma_U,i(t)``,
-  each a monomial polynomial in normalized time ``tau = t / t_c``:
-  ``gamma(t) = sum_j a_j tau^j``. The coefficients ``a_j`` are Z3 ``Real`` variables
-  named ``L_<axis>_<j>`` and ``U_<axis>_<j>`` (:func:`_coefficient_vars`); the solved
-  tube is a :class:`stt.tube.MonomialBoundsTube`.
+  each a monomial polynomial. By default (``time_basis: normalized``) in normalized
+  time ``tau = t / t_c``: ``gamma(t) = sum_j a_j tau^j``; with ``time_basis: seconds``
+  in raw seconds, ``gamma(t) = sum_j b_j t^j``, as the authors' scripts write it (the
+  solved ``b_j`` are converted exactly to ``a_j = b_j t_c^j`` for the tube file, so
+  only Z3's pick changes, not the tube format). The coefficients are Z3 ``Real``
+  variables named ``L_<axis>_<j>`` and ``U_<axis>_<j>`` (:func:`_coefficient_vars`);
+  the solved tube is a :class:`stt.tube.MonomialBoundsTube`.
 * constraints are imposed only at the sample times ``t_k = k * sample_dt``,
   ``k = 0 .. floor(t_c / sample_dt)``, plus ``t_c`` (:func:`sample_times`). ``tau_k`` is
   an exact rational, so every constraint is linear in the coefficients (QF_LRA with
@@ -17,21 +20,27 @@ The method as its authors run it (docs/design.md section 3), mapped to code:
     robot at the tube centre (``X_init = (rho_L(0) + rho_U(0)) / 2``); imposing it the
     other way round lets both methods start from the same ``y(0)``;
   - target: at ``t = t_c`` the box lies in ``T``;
-  - avoid: at every sample the box is disjoint from every obstacle
-    ``O = {x : A x <= b}`` (:func:`_box_outside`);
+  - avoid: at every sample the tube is clear of every obstacle ``O = {x : A x <= b}``,
+    tested as ``obstacle_test`` says (below);
   - width: at every sample ``eta_min < gamma_U,i - gamma_L,i < eta_max`` per axis
     (full widths, strict, as the authors write them).
 * no objective: Z3 returns whichever feasible tube it finds first (:func:`synthesize_das`).
   The pick is deterministic: each solve gets a fresh ``z3.Context`` (Z3's pick otherwise
   depends on earlier solves in the same process), one thread, ``random_seed = seed``.
 
-One deliberate difference from the authors' public code: they check obstacle
-avoidance only at points on the diagonal of the tube box; we require the *whole* box
-to be disjoint from each obstacle at every sample. The box lies outside the polytope
-``{A x <= b}`` when some face ``j`` has ``min over the box of A_j x > b_j``, with
-``min over the box of A_j x = sum_i (A_ji L_i if A_ji > 0 else A_ji U_i)``; we impose
-the ``Or`` over faces. For a box obstacle this is exactly the authors' clause
-``Or(U_x < x_lo, L_x > x_hi, U_y < y_lo, L_y > y_hi)``.
+The obstacle test (``obstacle_test``). The authors' public scripts (their ``avoid``
+clause) test two points of the tube box, the ends of its diagonal ``(L_1, L_2)`` and
+``(U_1, U_2)``: ``Or(x > x_hi, x < x_lo, y > y_hi, y < y_lo)`` for each of the two
+points. The rest of the box may overlap the obstacle, so a box that straddles a corner
+of an obstacle passes. That is ``obstacle_test: diagonal`` (:func:`_diagonal_outside`;
+for a polytope, each point has some face with ``A_j p > b_j``). Our default,
+``obstacle_test: box``, is stricter and differs from the authors' clause on purpose:
+the *whole* box must be disjoint from each obstacle at every sample. The box lies
+outside ``{A x <= b}`` when some face ``j`` has ``min over the box of A_j x > b_j``,
+with ``min over the box of A_j x = sum_i (A_ji L_i if A_ji > 0 else A_ji U_i)``; we
+impose the ``Or`` over faces (:func:`_box_outside`). For a box obstacle it reads
+``Or(U_x < x_lo, L_x > x_hi, U_y < y_lo, L_y > y_hi)``, which implies the authors'
+clause but not the other way round.
 
 :func:`sampled_violations` re-checks the sampled constraints numerically in NumPy. It
 is a check of what was imposed, not the all-t certificate.
@@ -55,6 +64,8 @@ from .tube import MonomialBoundsTube
 __all__ = ["DasOptions", "DasResult", "das_options_from_config", "synthesize_das", "sample_times", "sampled_violations"]
 
 _FIELD = "synthesis.das"
+OBSTACLE_TESTS = ("box", "diagonal")
+TIME_BASES = ("normalized", "seconds")
 
 
 def _is_int(value) -> bool:
@@ -79,6 +90,10 @@ class DasOptions:
     eta_max: float
     seed: int = 0
     timeout_s: float = 120.0
+    #: ``"box"`` (the whole box disjoint, the default) or ``"diagonal"`` (the authors' clause).
+    obstacle_test: str = "box"
+    #: ``"normalized"`` (monomials in ``t / t_c``, the default) or ``"seconds"`` (the authors').
+    time_basis: str = "normalized"
 
     def __post_init__(self):
         if not (_is_int(self.degree) and self.degree >= 1):
@@ -93,6 +108,10 @@ class DasOptions:
             raise ValueError(f"{_FIELD}.seed: must be an integer in [0, 2**32), got {self.seed!r}")
         if not (_is_number(self.timeout_s) and self.timeout_s > 0):
             raise ValueError(f"{_FIELD}.timeout_s: must be a positive number of seconds, got {self.timeout_s!r}")
+        if self.obstacle_test not in OBSTACLE_TESTS:
+            raise ValueError(f"{_FIELD}.obstacle_test: must be one of {', '.join(OBSTACLE_TESTS)}, got {self.obstacle_test!r}")
+        if self.time_basis not in TIME_BASES:
+            raise ValueError(f"{_FIELD}.time_basis: must be one of {', '.join(TIME_BASES)}, got {self.time_basis!r}")
 
     @property
     def timeout_ms(self) -> int:
@@ -112,7 +131,7 @@ def das_options_from_config(config: Mapping[str, Any]) -> DasOptions:
     for name in ("degree", "sample_dt", "eta_min", "eta_max"):
         if name not in section:
             raise ValueError(f"{_FIELD}.{name}: required field is missing")
-    optional = {name: section[name] for name in ("seed", "timeout_s") if name in section}
+    optional = {name: section[name] for name in ("seed", "timeout_s", "obstacle_test", "time_basis") if name in section}
     return DasOptions(
         degree=section["degree"],
         sample_dt=section["sample_dt"],
@@ -152,6 +171,9 @@ def _stats(options: DasOptions, status: str, n_constraints: int, n_samples: int,
         "eta_min": options.eta_min,
         "eta_max": options.eta_max,
         "timeout_s": options.timeout_s,
+        # Only when not the default: the default's tube files stay byte-identical.
+        **({"obstacle_test": options.obstacle_test} if options.obstacle_test != "box" else {}),
+        **({"time_basis": options.time_basis} if options.time_basis != "normalized" else {}),
         "status": status,
         "n_constraints": n_constraints,
         "n_samples": n_samples,
@@ -163,6 +185,12 @@ def _stats(options: DasOptions, status: str, n_constraints: int, n_samples: int,
 def _exact(value: float) -> Fraction:
     """The decimal a config number is written as (``0.1 -> 1/10``), not its binary float."""
     return Fraction(repr(float(value)))
+
+
+def _sample_points(t_c: float, sample_dt: float, time_basis: str) -> list[Fraction]:
+    """Where the monomials are evaluated at the samples: ``tau_k`` or, in seconds, ``t_k``."""
+    taus = _sample_taus(t_c, sample_dt)
+    return taus if time_basis == "normalized" else [tau * _exact(t_c) for tau in taus]
 
 
 def _sample_taus(t_c: float, sample_dt: float) -> list[Fraction]:
@@ -213,24 +241,40 @@ def _box_outside(lower: list, upper: list, obstacle: Polytope) -> z3.BoolRef:
     return z3.Or(faces)
 
 
+def _diagonal_outside(lower: list, upper: list, obstacle: Polytope) -> z3.BoolRef:
+    """The authors' clause: both ends of the box diagonal, ``L`` and ``U``, lie outside ``{A x <= b}``."""
+    ctx = lower[0].ctx
+
+    def outside(point):
+        faces = []
+        for row, b_j in zip(obstacle.A, obstacle.b, strict=True):
+            terms = [_q(_exact(a), ctx) * p for a, p in zip(row, point, strict=True) if a != 0]
+            faces.append(z3.Sum(terms) > _q(_exact(b_j), ctx))
+        return z3.Or(faces)
+
+    return z3.And(outside(lower), outside(upper))
+
+
 def _constraints(task: Task, options: DasOptions, lower_vars: list, upper_vars: list) -> tuple[list[z3.BoolRef], int]:
     """All sampled constraints of the baseline and the number of samples."""
-    taus = _sample_taus(task.t_c, options.sample_dt)
+    points = _sample_points(task.t_c, options.sample_dt, options.time_basis)
+    first, last = points[0], points[-1]
     ctx = lower_vars[0][0].ctx
     eta_min, eta_max = _q(_exact(options.eta_min), ctx), _q(_exact(options.eta_max), ctx)
+    avoid = _box_outside if options.obstacle_test == "box" else _diagonal_outside
     out: list[z3.BoolRef] = []
-    for tau in taus:
-        lower = [_poly_at(c, tau) for c in lower_vars]
-        upper = [_poly_at(c, tau) for c in upper_vars]
-        if tau == 0:
+    for s in points:
+        lower = [_poly_at(c, s) for c in lower_vars]
+        upper = [_poly_at(c, s) for c in upper_vars]
+        if s == first:
             out += _box_inside(lower, upper, task.start)
             out += [lo + hi == _q(2 * _exact(y), ctx) for lo, hi, y in zip(lower, upper, task.y0, strict=True)]
-        if tau == 1:
+        if s == last:
             out += _box_inside(lower, upper, task.target)
         for lo, hi in zip(lower, upper, strict=True):
             out += [hi - lo > eta_min, hi - lo < eta_max]
-        out += [_box_outside(lower, upper, obs) for obs in task.obstacles]
-    return out, len(taus)
+        out += [avoid(lower, upper, obs) for obs in task.obstacles]
+    return out, len(points)
 
 
 def _solver(options: DasOptions, ctx: z3.Context) -> z3.Solver:
@@ -247,8 +291,13 @@ def _to_float(value: z3.ArithRef) -> float:
     return float(Fraction(q.numerator, q.denominator))
 
 
-def _read(model: z3.ModelRef, variables: list[list[z3.ArithRef]]) -> np.ndarray:
-    return np.array([[_to_float(model.eval(v, model_completion=True)) for v in row] for row in variables])
+def _read(model: z3.ModelRef, variables: list[list[z3.ArithRef]], scale: Fraction = Fraction(1)) -> np.ndarray:
+    """Coefficients as floats; ``scale = t_c`` turns raw-seconds ``b_j`` into ``a_j = b_j t_c^j`` exactly."""
+    def value(v, j):
+        q = model.eval(v, model_completion=True).as_fraction()
+        return float(Fraction(q.numerator, q.denominator) * scale**j)
+
+    return np.array([[value(v, j) for j, v in enumerate(row)] for row in variables])
 
 
 def synthesize_das(task: Task, options: DasOptions) -> DasResult:
@@ -286,7 +335,8 @@ def synthesize_das(task: Task, options: DasOptions) -> DasResult:
             )
         raise SynthesisError(f"Das baseline: Z3 returned {status} ({reason})", status=status, stats=stats)
     model = solver.model()
-    tube = MonomialBoundsTube(_read(model, lower_vars), _read(model, upper_vars), task.t_c, stats=stats)
+    scale = Fraction(1) if options.time_basis == "normalized" else _exact(task.t_c)
+    tube = MonomialBoundsTube(_read(model, lower_vars, scale), _read(model, upper_vars, scale), task.t_c, stats=stats)
     return DasResult(
         success=True,
         status=status,
@@ -303,9 +353,12 @@ def sampled_violations(tube: MonomialBoundsTube, task: Task, options: DasOptions
     """The sampled constraints that ``tube`` violates by more than ``tol``, checked in NumPy.
 
     Empty for a tube that :func:`synthesize_das` returned. Z3 often puts a bound exactly
-    on a non-strict constraint (e.g. ``gamma_L(0) = S.lower``); evaluating the float
-    coefficients then errs by ~1e-13, which ``tol`` absorbs. This is the sampled check
-    of what the baseline imposes, not the all-t certificate.
+    on a constraint (``gamma_L(0) = S.lower``, or a box face a rational hair beyond an
+    obstacle face); evaluating the float coefficients then errs by ~1e-13, so every
+    check allows ``tol`` on the permissive side (an obstacle face counts as cleared
+    when ``min A_j x > b_j - tol``). The obstacle test is the tube's own
+    (``options.obstacle_test``: the whole box, or the two ends of its diagonal). This
+    is the sampled check of what the baseline imposes, not the all-t certificate.
     """
     times = sample_times(task.t_c, options.sample_dt)
     lower, upper = tube.lower(times), tube.upper(times)  # (m, n_samples)
@@ -320,8 +373,13 @@ def sampled_violations(tube: MonomialBoundsTube, task: Task, options: DasOptions
         if np.any(width[:, k] <= options.eta_min - tol) or np.any(width[:, k] >= options.eta_max + tol):
             out.append(f"width: {width[:, k].tolist()} at t = {t:g} not in ({options.eta_min}, {options.eta_max})")
         for obs in task.obstacles:
-            a = obs.A_array
-            face_min = np.where(a > 0, a * lower[:, k], a * upper[:, k]).sum(axis=1)
-            if not np.any(face_min > obs.b_array + tol):
-                out.append(f"avoid: box at t = {t:g} meets {obs.name}")
+            a, b = obs.A_array, obs.b_array
+            if options.obstacle_test == "box":
+                face_min = np.where(a > 0, a * lower[:, k], a * upper[:, k]).sum(axis=1)
+                if not np.any(face_min > b - tol):
+                    out.append(f"avoid: box at t = {t:g} meets {obs.name}")
+            else:
+                for end, point in (("lower", lower[:, k]), ("upper", upper[:, k])):
+                    if not np.any(a @ point > b - tol):
+                        out.append(f"avoid: diagonal end {end} at t = {t:g} inside {obs.name}")
     return out

@@ -14,6 +14,7 @@ Every message starts with the dotted key that is wrong (``controller.K[0]: ...``
 from __future__ import annotations
 
 import copy
+import functools
 import math
 from importlib import resources
 from pathlib import Path
@@ -30,6 +31,12 @@ class ConfigError(ValueError):
 
 
 def schema() -> dict:
+    return copy.deepcopy(_parsed_schema())
+
+
+@functools.lru_cache(maxsize=1)
+def _parsed_schema() -> dict:
+    # Parsed once per process: a population validates a thousand configs at start-up.
     text = resources.files("stt").joinpath("schemas/config.schema.yaml").read_text()
     return yaml.safe_load(text)
 

@@ -12,6 +12,8 @@ definitions:
   vector: {type: array, items: {type: number}, minItems: 1}
   posvector: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
   nonnegvector: {type: array, items: {type: number, minimum: 0}, minItems: 1}
+  pair: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+  intpair: {type: array, items: {type: integer, minimum: 0}, minItems: 2, maxItems: 2}
   box:
     type: object
     additionalProperties: false
@@ -114,6 +116,21 @@ properties:
           eta_max: {type: number, exclusiveMinimum: 0, default: 0.8}
           seed: {type: integer, minimum: 0, default: 0}
           timeout_s: {type: number, exclusiveMinimum: 0, default: 120}
+          # No defaults for the two below (absent = box, normalized): a default would
+          # change every validated config and so the paper run's params and logs.
+          obstacle_test:
+            description: >
+              box (default): the whole tube box disjoint from each obstacle at every sample;
+              diagonal: only the two ends of the box diagonal (L and U) outside it, the
+              authors' clause in their public scripts (stt/baseline.py).
+            type: string
+            enum: [box, diagonal]
+          time_basis:
+            description: >
+              normalized (default): monomials in t / t_c; seconds: in raw seconds, as the
+              authors' scripts write them (only Z3's pick changes; the tube file is the same format).
+            type: string
+            enum: [normalized, seconds]
   simulation:
     type: object
     additionalProperties: false
@@ -212,6 +229,72 @@ properties:
           ys: {type: array, items: {type: string}, minItems: 1}
           hue: {type: string}
           title: {type: string}
+  population:
+    description: >
+      A population of seeded environments (config/populations/*.yaml, given with
+      --configfile). When present, `rule all` builds results/populations/<name>/ and
+      paper_figures/<name>/ instead of the paper artifacts (stt.population,
+      stt.population_study; docs/design.md section 7).
+    type: object
+    additionalProperties: false
+    required: [name, size]
+    properties:
+      name:
+        description: results/populations/<name>/ and paper_figures/<name>/ hold this population's outputs.
+        type: string
+        pattern: "^[A-Za-z0-9_.-]+$"
+      size: {description: Number of environments., type: integer, minimum: 1}
+      seed: {description: "Environment i draws from SeedSequence([seed, i]).", type: integer, minimum: 0, default: 0}
+      batch_size: {description: Environments per job (one process; solvers built once)., type: integer, minimum: 1, default: 20}
+      methods:
+        description: "Methods run in every environment (stt.population_study.METHODS; default: all)."
+        type: array
+        items: {type: string, enum: [proposed, proposed-conservative, das, das-authors-0.35, das-authors-0.6, das-authors-deg7]}
+        minItems: 1
+        uniqueItems: true
+      obstacles:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          count: {description: "[low, high] obstacles per environment (inclusive).", $ref: "#/definitions/intpair"}
+          side: {description: "[low, high] side length of a box per axis (m).", $ref: "#/definitions/pair"}
+          along: {description: "[low, high] fraction of the way from y(0) to the centre of T at which a centre lies.", $ref: "#/definitions/pair"}
+          lateral: {description: "[low, high] offset of a centre across that segment (m).", $ref: "#/definitions/pair"}
+          clearance: {description: Distance an obstacle keeps from S, T and the workspace boundary (m)., type: number, minimum: 0}
+          passage_margin: {description: "The guaranteed passage fits a box of half-width w_min + this (m).", type: number, minimum: 0}
+          grid_m: {description: Grid of the passage search (m)., type: number, exclusiveMinimum: 0}
+          max_attempts: {description: Layout draws per environment before giving up., type: integer, minimum: 1}
+      vary:
+        description: Optional per-environment draws; an absent key keeps the base value.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          t_c: {description: "[low, high] of task.t_c (s).", $ref: "#/definitions/pair"}
+          u_max: {description: "[low, high] of controller.u_max (every axis the same).", $ref: "#/definitions/pair"}
+          disturbance_scale: {description: "[low, high] factor on the disturbance and system.d_up.", $ref: "#/definitions/pair"}
+          start_target_shift: {description: S and T (with y(0)) each shifted by up to this per axis (m)., type: number, minimum: 0}
+      robustness:
+        description: Saturated PPC under disturbances bounded by d_up (claim C4, stt.robustness.monte_carlo).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          n_random: {description: Seeded random disturbances per hold time per tube., type: integer, minimum: 0, default: 4}
+          hold_s:
+            type: array
+            items: {type: number, exclusiveMinimum: 0}
+            minItems: 1
+            default: [0.1, 1.0]
+      bootstrap:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          n: {description: Bootstrap resamples of every share and median., type: integer, minimum: 100, default: 2000}
+          seed: {type: integer, minimum: 0, default: 0}
+      gallery: {description: Environments shown per broken claim., type: integer, minimum: 1, default: 6}
   claim_robustness:
     description: >
       The Das et al. baseline over degree x sample step x Z3 seed against the paper run's

@@ -95,3 +95,21 @@ def sweep_artifacts():
     if SWEEP.frontier is not None:
         out.append(f"{SWEEP_DIR}/frontier.json")
     return out
+
+
+def population_report_outputs():
+    """The population report's files by name (POP_FIGURES is set by workflow/rules/population.smk)."""
+    out = {"report": f"{POP_FIGURES}/population.md"}
+    for key, stem in (("cdf", "reduction_cdf"), ("hist", "peak_hist")):
+        out.update({f"{key}_png": f"{POP_FIGURES}/{stem}.png", f"{key}_pdf": f"{POP_FIGURES}/{stem}.pdf"})
+    for claim in POPULATION_GALLERY:
+        out.update({f"gallery_{claim}_png": f"{POP_FIGURES}/gallery_{claim}.png",
+                    f"gallery_{claim}_pdf": f"{POP_FIGURES}/gallery_{claim}.pdf"})
+    return out
+
+
+def population_artifacts():
+    """What `rule all` builds for a population (config section `population`)."""
+    return [f"{POP_DIR}/{name}" for name in ("summary.csv", "timings.csv", "claims.json")] + list(
+        population_report_outputs().values()
+    )

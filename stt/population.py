@@ -1,0 +1,411 @@
+"""Populations of T-RAS environments: the spec and the seeded generator (NumPy only).
+
+Not in the paper. The paper's claims (Section Comparison: the proposed tube stays within
+``u_max``, the Das et al. tube does not, the effort falls by about 50 %) are made on one
+environment whose obstacles are not published; here they are measured over many seeded
+environments of the same kind (docs/design.md section 7).
+
+**Spec** (config section ``population``, see ``config/populations/paper.yaml``; validated
+by the JSON Schema ``stt/schemas/config.schema.yaml`` and by :class:`PopulationSpec`):
+``size`` environments drawn from ``seed``; per environment ``count`` box obstacles with
+sides drawn from ``side``, centred near the segment from ``S`` to ``T`` (``along``:
+fraction of the way, ``lateral``: offset across it), and optionally ``vary`` (``t_c``,
+``u_max``, the disturbance scale, a shift of ``S`` and ``T``).
+
+**Generator** (:func:`generate_environment`): environment ``i`` draws from
+``numpy.random.default_rng(SeedSequence([seed, i]))``, so it does not depend on ``size``
+or on any other environment. A layout is accepted when every obstacle keeps
+``clearance`` from ``S``, ``T`` and the workspace boundary and the **passage** exists:
+a box of half-width ``w_min + passage_margin`` can slide from ``y(0)`` to the centre of
+``T`` without meeting an obstacle or leaving the workspace (breadth-first search on a
+grid of ``grid_m``, :func:`has_passage`). Otherwise the layout is drawn again, up to
+``max_attempts`` times. The passage is geometric: it does not promise that ``t_c`` or
+``u_max`` allow the tube, which is what the study measures.
+
+Every environment is an ordinary config (:func:`environment_config`): the base config
+with its ``task``, ``system``, ``controller`` and ``simulation`` replaced, validated by
+:func:`stt.config.validate_config`, written to ``envs/<id>/config.yaml`` so that it
+reruns alone (``snakemake --configfile`` or ``stt synthesize --config``).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import re
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+import yaml
+
+from .config import ConfigError, validate_config
+
+__all__ = [
+    "ObstacleSpec",
+    "VarySpec",
+    "PopulationSpec",
+    "Environment",
+    "population_spec_from_config",
+    "generate_environment",
+    "expand_population",
+    "has_passage",
+    "straight_overlap",
+    "environment_yaml",
+    "batches",
+]
+
+#: Config sections an environment's results depend on.
+ENV_SECTIONS = ("task", "system", "controller", "synthesis", "simulation")
+
+
+def _pair(value, name: str, *, positive: bool = False) -> tuple[float, float]:
+    if not (isinstance(value, (list, tuple)) and len(value) == 2
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)):
+        raise ValueError(f"{name}: expected [low, high], got {value!r}")
+    lo, hi = float(value[0]), float(value[1])
+    if lo > hi or (positive and lo <= 0):
+        raise ValueError(f"{name}: need {'0 < ' if positive else ''}low <= high, got {value!r}")
+    return lo, hi
+
+
+@dataclass(frozen=True, kw_only=True)
+class ObstacleSpec:
+    """How obstacles are drawn (``population.obstacles``); lengths in metres."""
+
+    count: tuple[int, int] = (1, 3)
+    side: tuple[float, float] = (0.4, 1.2)
+    along: tuple[float, float] = (0.2, 0.8)
+    lateral: tuple[float, float] = (-1.0, 1.0)
+    clearance: float = 0.1
+    passage_margin: float = 0.1
+    grid_m: float = 0.05
+    max_attempts: int = 200
+
+    def __post_init__(self):
+        lo, hi = self.count
+        if not (isinstance(lo, int) and isinstance(hi, int) and 0 <= lo <= hi):
+            raise ValueError(f"population.obstacles.count: need integers 0 <= low <= high, got {list(self.count)}")
+        _pair(self.side, "population.obstacles.side", positive=True)
+        a_lo, a_hi = _pair(self.along, "population.obstacles.along")
+        if a_lo < 0 or a_hi > 1:
+            raise ValueError(f"population.obstacles.along: fractions in [0, 1], got {list(self.along)}")
+        _pair(self.lateral, "population.obstacles.lateral")
+        for name in ("clearance", "passage_margin"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"population.obstacles.{name}: must be >= 0, got {getattr(self, name)!r}")
+        if not self.grid_m > 0:
+            raise ValueError(f"population.obstacles.grid_m: must be > 0, got {self.grid_m!r}")
+        if not (isinstance(self.max_attempts, int) and self.max_attempts >= 1):
+            raise ValueError(f"population.obstacles.max_attempts: must be an integer >= 1, got {self.max_attempts!r}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class VarySpec:
+    """Optional per-environment draws (``population.vary``); ``None`` keeps the base value."""
+
+    t_c: tuple[float, float] | None = None
+    u_max: tuple[float, float] | None = None
+    disturbance_scale: tuple[float, float] | None = None
+    start_target_shift: float | None = None
+
+    def __post_init__(self):
+        for name in ("t_c", "u_max", "disturbance_scale"):
+            v = getattr(self, name)
+            if v is not None:
+                _pair(v, f"population.vary.{name}", positive=name != "disturbance_scale")
+        if self.disturbance_scale is not None and self.disturbance_scale[0] < 0:
+            raise ValueError("population.vary.disturbance_scale: must be >= 0")
+        if self.start_target_shift is not None and not self.start_target_shift >= 0:
+            raise ValueError(f"population.vary.start_target_shift: must be >= 0, got {self.start_target_shift!r}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class PopulationSpec:
+    """A population (config section ``population``): what is drawn, which methods run, how."""
+
+    name: str
+    size: int
+    seed: int = 0
+    obstacles: ObstacleSpec = ObstacleSpec()
+    vary: VarySpec = VarySpec()
+    methods: tuple[str, ...] = ()
+    batch_size: int = 20
+    n_random: int = 4
+    hold_s: tuple[float, ...] = (0.1, 1.0)
+    bootstrap: int = 2000
+    bootstrap_seed: int = 0
+    gallery: int = 6
+
+    def __post_init__(self):
+        if not (isinstance(self.name, str) and re.match(r"^[A-Za-z0-9_.-]+$", self.name)):
+            raise ValueError(f"population.name: letters, digits, '_', '.', '-' only, got {self.name!r}")
+        for name, low in (("size", 1), ("batch_size", 1), ("n_random", 0), ("bootstrap", 100), ("gallery", 1)):
+            v = getattr(self, name)
+            if not (isinstance(v, int) and not isinstance(v, bool) and v >= low):
+                raise ValueError(f"population.{name}: must be an integer >= {low}, got {v!r}")
+        if not (isinstance(self.seed, int) and self.seed >= 0):
+            raise ValueError(f"population.seed: must be an integer >= 0, got {self.seed!r}")
+        if not self.hold_s or any(not (isinstance(h, (int, float)) and h > 0) for h in self.hold_s):
+            raise ValueError(f"population.robustness.hold_s: positive hold times in seconds, got {list(self.hold_s)}")
+
+    @property
+    def width(self) -> int:
+        return max(4, len(str(self.size - 1)))
+
+    def env_id(self, index: int) -> str:
+        return f"e{index:0{self.width}d}"
+
+
+def population_spec_from_config(config: Mapping[str, Any], *, default_methods=()) -> PopulationSpec:
+    """Build :class:`PopulationSpec` from ``config["population"]`` (the one conversion point)."""
+    p = config.get("population")
+    if not isinstance(p, Mapping):
+        raise ValueError("population: the config has no population section")
+    obs = dict(p.get("obstacles") or {})
+    vary = dict(p.get("vary") or {})
+    rob = dict(p.get("robustness") or {})
+    boot = dict(p.get("bootstrap") or {})
+    try:
+        return PopulationSpec(
+            name=p.get("name"),
+            size=p.get("size"),
+            seed=p.get("seed", 0),
+            obstacles=ObstacleSpec(**{k: tuple(v) if isinstance(v, list) else v for k, v in obs.items()}),
+            vary=VarySpec(**{k: tuple(v) if isinstance(v, list) else v for k, v in vary.items()}),
+            methods=tuple(p.get("methods") or default_methods),
+            batch_size=p.get("batch_size", 20),
+            n_random=rob.get("n_random", 4),
+            hold_s=tuple(rob.get("hold_s", (0.1, 1.0))),
+            bootstrap=boot.get("n", 2000),
+            bootstrap_seed=boot.get("seed", 0),
+            gallery=p.get("gallery", 6),
+        )
+    except TypeError as exc:
+        raise ValueError(f"population: {exc}") from None
+
+
+# ----------------------------------------------------------------------------- geometry
+
+
+def _boxes_overlap(lo1, hi1, lo2, hi2, margin: float = 0.0) -> bool:
+    return bool(np.all(np.asarray(lo1) - margin < np.asarray(hi2)) and np.all(np.asarray(lo2) - margin < np.asarray(hi1)))
+
+
+def has_passage(obstacles, *, start, goal, workspace, half_width: float, grid_m: float) -> bool:
+    """Whether a box of ``half_width`` slides from ``start`` to ``goal`` (centres) clear of every
+    obstacle ``(lower, upper)`` and inside ``workspace`` ``(lower, upper)``: breadth-first search
+    over box centres on a grid of ``grid_m`` (4-neighbour moves, so diagonal squeezes are not used).
+    Conservative: a passage narrower than one grid cell beyond ``half_width`` may be missed.
+    """
+    w_lo, w_hi = (np.asarray(v, dtype=float) for v in workspace)
+    xs = np.arange(w_lo[0] + half_width, w_hi[0] - half_width + 1e-9, grid_m)
+    ys = np.arange(w_lo[1] + half_width, w_hi[1] - half_width + 1e-9, grid_m)
+    if xs.size == 0 or ys.size == 0:
+        return False
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    free = np.ones(X.shape, dtype=bool)
+    for lo, hi in obstacles:
+        e = 1e-9  # touching is not meeting (grid coordinates carry float error)
+        free &= ~((X + half_width > lo[0] + e) & (X - half_width < hi[0] - e)
+                  & (Y + half_width > lo[1] + e) & (Y - half_width < hi[1] - e))
+
+    def cell(p):
+        return (int(np.clip(round((p[0] - xs[0]) / grid_m), 0, xs.size - 1)),
+                int(np.clip(round((p[1] - ys[0]) / grid_m), 0, ys.size - 1)))
+
+    a, b = cell(start), cell(goal)
+    if not (free[a] and free[b]):
+        return False
+    # Flood fill by repeated 4-neighbour dilation within the free cells (breadth-first by layers).
+    reach = np.zeros_like(free)
+    reach[a] = True
+    while not reach[b]:
+        grown = reach.copy()
+        grown[1:, :] |= reach[:-1, :]
+        grown[:-1, :] |= reach[1:, :]
+        grown[:, 1:] |= reach[:, :-1]
+        grown[:, :-1] |= reach[:, 1:]
+        grown &= free
+        if np.array_equal(grown, reach):
+            return False
+        reach = grown
+    return True
+
+
+def straight_overlap(obstacles, *, start, goal, half_width: float, n: int = 201) -> float:
+    """How deep the straight-line tube (half-width ``half_width``, ``start`` to ``goal``) runs into
+    the obstacles: the largest, over samples and obstacles, of the smaller per-axis overlap (m);
+    0 when it clears them all. A measure of how much the obstacles must bend the path."""
+    s = np.linspace(0.0, 1.0, n)[:, None]
+    c = np.asarray(start, dtype=float) + (np.asarray(goal, dtype=float) - np.asarray(start, dtype=float)) * s
+    depth = 0.0
+    for lo, hi in obstacles:
+        ov = np.minimum(c + half_width, np.asarray(hi)) - np.maximum(c - half_width, np.asarray(lo))
+        depth = max(depth, float(np.min(ov, axis=1).max()))
+    return max(depth, 0.0)
+
+
+# ----------------------------------------------------------------------------- generator
+
+
+@dataclass(frozen=True, kw_only=True)
+class Environment:
+    """One drawn environment: its position, id, seed pair, descriptors and validated config."""
+
+    index: int
+    id: str
+    seed: tuple[int, int]
+    attempts: int
+    straight_overlap_m: float
+    config: dict
+
+    def to_params(self) -> dict:
+        return {"index": self.index, "id": self.id, "seed": list(self.seed), "attempts": self.attempts,
+                "straight_overlap_m": self.straight_overlap_m, "config": self.config}
+
+    @classmethod
+    def from_params(cls, d: Mapping[str, Any]) -> "Environment":
+        return cls(index=int(d["index"]), id=str(d["id"]), seed=tuple(d["seed"]), attempts=int(d["attempts"]),
+                   straight_overlap_m=float(d["straight_overlap_m"]), config=dict(d["config"]))
+
+
+def _r(v, nd: int = 3):
+    return [round(float(x), nd) for x in v] if np.ndim(v) else round(float(v), nd)
+
+
+def _shift_box(box: Mapping, d) -> dict:
+    return {"lower": _r(np.asarray(box["lower"]) + d), "upper": _r(np.asarray(box["upper"]) + d)}
+
+
+def _vary(cfg: dict, vary: VarySpec, rng: np.random.Generator) -> None:
+    """Apply the optional draws in a fixed order (each draws only when enabled)."""
+    task, sim = cfg["task"], cfg["simulation"]
+    if vary.t_c is not None:
+        task["t_c"] = _r(rng.uniform(*vary.t_c), 2)
+    if vary.u_max is not None:
+        u = _r(rng.uniform(*vary.u_max), 2)
+        cfg["controller"]["u_max"] = [u] * len(cfg["controller"]["u_max"])
+    if vary.disturbance_scale is not None:
+        s = float(rng.uniform(*vary.disturbance_scale))
+        dist = sim.get("disturbance") or {"model": "none"}
+        for key in ("value", "amplitude", "bound"):
+            if key in dist:
+                dist[key] = _r(np.asarray(dist[key]) * s, 4)
+        cfg["system"]["d_up"] = _r(np.asarray(cfg["system"]["d_up"]) * s, 4)
+    if vary.start_target_shift is not None:
+        ws_lo, ws_hi = np.asarray(task["workspace"]["lower"]), np.asarray(task["workspace"]["upper"])
+        for key in ("start_set", "target_set"):
+            box = task[key]
+            lo, hi = np.asarray(box["lower"]), np.asarray(box["upper"])
+            d = rng.uniform(-vary.start_target_shift, vary.start_target_shift, size=lo.size)
+            d = np.clip(d, ws_lo - lo, ws_hi - hi)
+            d = np.round(d, 3)
+            task[key] = _shift_box(box, d)
+            if key == "start_set":
+                task["y0"] = _r(np.asarray(task["y0"]) + d, 4)
+                x0 = list(sim["initial_state"])
+                x0[: lo.size] = _r(np.asarray(x0[: lo.size]) + d, 4)
+                sim["initial_state"] = x0
+
+
+def _draw_obstacles(cfg: dict, spec: ObstacleSpec, rng: np.random.Generator) -> list[tuple[list, list]]:
+    task = cfg["task"]
+    s = np.asarray(task["y0"], dtype=float)
+    t_lo, t_hi = np.asarray(task["target_set"]["lower"]), np.asarray(task["target_set"]["upper"])
+    g = (t_lo + t_hi) / 2
+    axis = (g - s) / max(np.linalg.norm(g - s), 1e-12)
+    normal = np.array([-axis[1], axis[0]])
+    k = int(rng.integers(spec.count[0], spec.count[1] + 1))
+    out = []
+    for _ in range(k):
+        side = rng.uniform(*spec.side, size=2)
+        centre = s + (g - s) * rng.uniform(*spec.along) + normal * rng.uniform(*spec.lateral)
+        lo, hi = _r(centre - side / 2), _r(centre + side / 2)
+        out.append((lo, hi))
+    return out
+
+
+def _acceptable(obstacles, cfg: dict, spec: ObstacleSpec) -> bool:
+    task = cfg["task"]
+    ws = (np.asarray(task["workspace"]["lower"]), np.asarray(task["workspace"]["upper"]))
+    c = spec.clearance
+    for lo, hi in obstacles:
+        if np.any(np.asarray(lo) < ws[0] + c) or np.any(np.asarray(hi) > ws[1] - c):
+            return False
+        for key in ("start_set", "target_set"):
+            if _boxes_overlap(lo, hi, task[key]["lower"], task[key]["upper"], margin=c):
+                return False
+    w_min = float(cfg["synthesis"]["proposed"]["w_min"])
+    goal = (np.asarray(task["target_set"]["lower"]) + np.asarray(task["target_set"]["upper"])) / 2
+    return has_passage(obstacles, start=task["y0"], goal=goal, workspace=ws, half_width=w_min + spec.passage_margin,
+                       grid_m=spec.grid_m)
+
+
+def environment_config(base: Mapping[str, Any], spec: PopulationSpec, index: int) -> tuple[dict, int, tuple[int, int]]:
+    """The (unvalidated) config of environment ``index``, the layout attempts it took and its seed pair."""
+    seed = (spec.seed, index)
+    rng = np.random.default_rng(np.random.SeedSequence(list(seed)))
+    cfg = copy.deepcopy({k: v for k, v in base.items() if k not in ("population", "sweep")})
+    _vary(cfg, spec.vary, rng)
+    for attempt in range(1, spec.obstacles.max_attempts + 1):
+        obstacles = _draw_obstacles(cfg, spec.obstacles, rng)
+        if _acceptable(obstacles, cfg, spec.obstacles):
+            cfg["task"]["obstacles"] = [{"name": f"box{j + 1}", "lower": lo, "upper": hi} for j, (lo, hi) in enumerate(obstacles)]
+            cfg["run"] = f"population-{spec.name}-{spec.env_id(index)}"
+            return cfg, attempt, seed
+    raise ConfigError(f"population {spec.name}, environment {spec.env_id(index)}: no layout with a passage in "
+                      f"population.obstacles.max_attempts = {spec.obstacles.max_attempts} draws (obstacles too large "
+                      "for the workspace or the clearance?)")
+
+
+def generate_environment(base: Mapping[str, Any], spec: PopulationSpec, index: int) -> Environment:
+    """Draw and validate environment ``index`` of the population (independent of every other one)."""
+    cfg, attempts, seed = environment_config(base, spec, index)
+    where = f"population {spec.name}, environment {spec.env_id(index)}"
+    cfg = validate_config(cfg, source=where)
+    task = cfg["task"]
+    goal = (np.asarray(task["target_set"]["lower"]) + np.asarray(task["target_set"]["upper"])) / 2
+    depth = straight_overlap([(o["lower"], o["upper"]) for o in task["obstacles"]], start=task["y0"], goal=goal,
+                             half_width=float(cfg["synthesis"]["proposed"]["w_min"]))
+    return Environment(index=index, id=spec.env_id(index), seed=seed, attempts=attempts,
+                       straight_overlap_m=round(depth, 6), config=_canonical(cfg))
+
+
+def _canonical(obj):
+    if isinstance(obj, dict):
+        return {k: _canonical(obj[k]) for k in sorted(obj)}
+    if isinstance(obj, list):
+        return [_canonical(v) for v in obj]
+    return obj
+
+
+def expand_population(config: Mapping[str, Any], *, default_methods=()) -> tuple[PopulationSpec, list[Environment]]:
+    """The spec and every environment of ``config["population"]``, each validated.
+
+    Raises :class:`stt.config.ConfigError` naming the population, the environment and the key.
+    """
+    try:
+        spec = population_spec_from_config(config, default_methods=default_methods)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+    return spec, [generate_environment(config, spec, i) for i in range(spec.size)]
+
+
+def batches(envs, batch_size: int) -> list[list]:
+    """Consecutive runs of ``batch_size`` environments (the last may be shorter), in index order."""
+    return [list(envs[i: i + batch_size]) for i in range(0, len(envs), batch_size)]
+
+
+def environment_yaml(env: Environment, spec: PopulationSpec, *, method_overrides: Mapping[str, Mapping]) -> str:
+    """The environment as a standalone config file, with a header saying how to rerun each method."""
+    lines = [
+        f"# Environment {env.id} of population {spec.name!r} (seed pair [{env.seed[0]}, {env.seed[1]}],",
+        f"# {env.attempts} layout draw(s)); drawn by stt.population, see docs/design.md section 7.",
+        "# Rerun it alone:  snakemake -j2 --configfile <this file>   (writes results/<run>/)",
+        "#              or  stt synthesize --config <this file> --method proposed --out tube.json",
+        "# It holds the base settings; the population's methods change only these keys:",
+    ]
+    for name, over in method_overrides.items():
+        lines.append(f"#   {name}: {yaml.safe_dump(dict(over), default_flow_style=True, sort_keys=True).strip()}")
+    return "\n".join(lines) + "\n" + yaml.safe_dump(env.config, sort_keys=True, default_flow_style=None, width=100)

@@ -1,0 +1,332 @@
+"""The paper's claims over a population: shares, bootstrap intervals, worst cases, the report.
+
+Claims (Section Comparison of the paper, read per environment; docs/design.md section 7):
+
+* **C1** the proposed tube is tracked within ``u_max`` for the whole run by the
+  unsaturated PPC (completed, ``max_i peak |u_i| / u_max,i <= 1``), per alpha mode;
+* **C2** the Das et al. tube needs more than ``u_max`` (some axis' peak above it), per variant;
+* **C3** the effort reduction ``1 - sum_sq(proposed) / sum_sq(das)`` (total and per input),
+  as a distribution, and the share meeting "about 50 %" read as ``>= 40 %`` total and
+  ``>= 30 %`` on each input, per (alpha mode, variant);
+* **C4** the saturated PPC keeps the robot in the proposed tube under every disturbance
+  bounded by ``d_up`` that was tried (random and worst case), per alpha mode;
+* **C5** the Das et al. tube passes the all-t certificate, per variant.
+
+Every environment is counted. A claim is evaluated where its inputs exist (``n``, the
+denominator); the others are tallied by status (``infeasible:<solver status>``,
+``tube_exit``, ...), never dropped. Shares and medians carry a percentile bootstrap
+95 % interval (``n`` resamples of the environments, seeded: the same table gives the
+same interval).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from .population_study import DAS_METHODS, PROPOSED_METHODS
+
+__all__ = ["bootstrap", "claims", "claims_document", "worst_environments", "reduction_table", "report_markdown",
+           "write_report", "gallery_key", "CLAIMS", "GALLERY"]
+
+CLAIMS = {
+    "C1": "proposed tube within u_max for the whole run (unsaturated PPC)",
+    "C2": "Das et al. tube exceeds u_max (unsaturated PPC)",
+    "C3": "effort reduction >= 40 % total and >= 30 % on each input",
+    "C4": "saturated PPC stays in the proposed tube under disturbances |d| <= d_up",
+    "C5": "Das et al. tube passes the all-t certificate",
+}
+
+
+def _g(v):
+    return None if v is None or (isinstance(v, float) and not math.isfinite(v)) else float(f"{float(v):.6g}")
+
+
+def bootstrap(values: Sequence[float], *, stat: str, n: int, seed: int) -> dict:
+    """``stat`` (``mean`` of 0/1 values = a share, or ``median``) with a percentile bootstrap 95 % interval."""
+    x = np.asarray(values, dtype=float)
+    if x.size == 0:
+        return {"value": None, "ci95": [None, None], "n": 0}
+    f = np.mean if stat == "mean" else np.median
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, x.size, size=(n, x.size))
+    boots = f(x[idx], axis=1)
+    lo, hi = np.percentile(boots, [2.5, 97.5])
+    return {"value": _g(f(x)), "ci95": [_g(lo), _g(hi)], "n": int(x.size)}
+
+
+def _b(x):
+    """A CSV cell read as a bool (pandas reads True/False, or strings from a text read)."""
+    return x is True or x == "True" or (isinstance(x, (bool, np.bool_)) and bool(x))
+
+
+def _rows(table: pd.DataFrame, method: str) -> pd.DataFrame:
+    return table[table["method"] == method].set_index("env")
+
+
+def _not_evaluated(rows: pd.DataFrame) -> dict:
+    out: dict[str, int] = {}
+    for r in rows.itertuples():
+        key = f"infeasible:{r.status}" if not _b(r.feasible) else str(r.sim_status)
+        out[key] = out.get(key, 0) + 1
+    return dict(sorted(out.items()))
+
+
+def _share(flags: pd.Series, rows: pd.DataFrame, n_envs: int, spec_boot: tuple[int, int], **extra) -> dict:
+    n, seed = spec_boot
+    doc = bootstrap(flags.astype(float).to_numpy(), stat="mean", n=n, seed=seed)
+    doc.update(holds=int(flags.sum()), of=int(len(flags)), environments=n_envs,
+               not_evaluated=_not_evaluated(rows.drop(index=flags.index)), **extra)
+    return doc
+
+
+def reduction_table(table: pd.DataFrame, proposed: str, das: str) -> pd.DataFrame:
+    """Per environment where both runs completed: reductions (total, u1, u2)."""
+    p, d = _rows(table, proposed), _rows(table, das)
+    both = [e for e in p.index if e in d.index and _b(p.at[e, "feasible"]) and _b(d.at[e, "feasible"])
+            and p.at[e, "sim_status"] == "completed" and d.at[e, "sim_status"] == "completed"]
+    out = []
+    for e in both:
+        ps = [float(p.at[e, f"u{i}_sum_sq"]) for i in (1, 2)]
+        ds = [float(d.at[e, f"u{i}_sum_sq"]) for i in (1, 2)]
+        out.append({"env": e, "reduction_total": 1 - sum(ps) / sum(ds), "reduction_u1": 1 - ps[0] / ds[0],
+                    "reduction_u2": 1 - ps[1] / ds[1]})
+    return pd.DataFrame(out, columns=["env", "reduction_total", "reduction_u1", "reduction_u2"])
+
+
+def _bins(overlap: pd.Series) -> pd.Series:
+    edges = [-np.inf, 0.0, 0.25, 0.5, np.inf]
+    labels = ["0 (straight line clear)", "(0, 0.25] m", "(0.25, 0.5] m", "> 0.5 m"]
+    return pd.cut(overlap.astype(float), bins=edges, labels=labels)
+
+
+def claims(table: pd.DataFrame, *, bootstrap_n: int, bootstrap_seed: int) -> dict:
+    """Every claim's share (with its interval and tally) from a population summary table."""
+    envs = sorted(table["env"].unique())
+    n_envs = len(envs)
+    methods = list(dict.fromkeys(table["method"]))
+    boot = (bootstrap_n, bootstrap_seed)
+    doc: dict[str, Any] = {"format": "stt-population-claims/1", "environments": n_envs, "methods": methods,
+                           "claims": dict(CLAIMS), "C1": {}, "C2": {}, "C3": {}, "C4": {}, "C5": {},
+                           "C1_by_straight_overlap": {}, "feasible": {}, "proposed_certified": {}}
+    for m in methods:
+        rows = _rows(table, m)
+        doc["feasible"][m] = int(sum(_b(v) for v in rows["feasible"]))
+    for m in (x for x in PROPOSED_METHODS if x in methods):
+        rows = _rows(table, m)
+        ok = rows[[_b(v) for v in rows["feasible"]]]
+        within = (ok["sim_status"] == "completed") & (ok["peak_over_u_max"].astype(float) <= 1.0)
+        peaks = ok["peak_over_u_max"].astype(float)
+        doc["C1"][m] = _share(within, rows, n_envs, boot, peak_max=_g(peaks.max()) if len(peaks) else None,
+                              tube_exit=int((ok["sim_status"] == "tube_exit").sum()))
+        bins = _bins(ok["straight_overlap_m"])
+        doc["C1_by_straight_overlap"][m] = {
+            str(label): {"holds": int(within[bins == label].sum()), "of": int((bins == label).sum()),
+                         "peak_median": _g(peaks[bins == label].median()) if (bins == label).any() else None}
+            for label in bins.cat.categories}
+        robust = (ok["sat_status"] == "completed") & (ok["mc_random_exits"].astype(int) == 0) & (ok["mc_worst_exits"].astype(int) == 0)
+        doc["C4"][m] = _share(robust, rows, n_envs, boot,
+                              random_only=bootstrap(((ok["mc_random_exits"].astype(int) == 0) & (ok["sat_status"] == "completed")).astype(float),
+                                                    stat="mean", n=bootstrap_n, seed=bootstrap_seed),
+                              worst_only=bootstrap((ok["mc_worst_exits"].astype(int) == 0).astype(float), stat="mean",
+                                                   n=bootstrap_n, seed=bootstrap_seed),
+                              runs_per_tube=int(ok["mc_runs"].astype(int).max()) if len(ok) else 0)
+        doc["proposed_certified"][m] = {"holds": int(sum(_b(v) for v in ok["certificate_passed"])), "of": int(len(ok))}
+    for d in (x for x in DAS_METHODS if x in methods):
+        rows = _rows(table, d)
+        ok = rows[[_b(v) for v in rows["feasible"]]]
+        peaks = ok["peak_over_u_max"].astype(float)
+        over = peaks > 1.0
+        # A run that left its tube before any sample exceeded u_max did not measure its demand.
+        measured = over | (ok["sim_status"] == "completed")
+        doc["C2"][d] = _share(over[measured], rows, n_envs, boot, undetermined_tube_exit=int((~measured).sum()),
+                              peak_median=_g(peaks.median()) if len(peaks) else None)
+        doc["C5"][d] = _share(ok["certificate_passed"].map(_b).astype(bool), rows, n_envs, boot,
+                              obstacle_failures=int(sum("obstacle:" in str(f) for f in ok["certificate_failed"])))
+        for p in (x for x in PROPOSED_METHODS if x in methods):
+            red = reduction_table(table, p, d)
+            key = f"{p} vs {d}"
+            entry: dict[str, Any] = {"n": int(len(red)), "environments": n_envs,
+                                     "not_compared": n_envs - int(len(red))}
+            if len(red):
+                tot = red["reduction_total"]
+                entry.update(
+                    median=bootstrap(tot, stat="median", n=bootstrap_n, seed=bootstrap_seed),
+                    iqr=[_g(tot.quantile(0.25)), _g(tot.quantile(0.75))],
+                    share_total_ge_40=bootstrap((tot >= 0.4).astype(float), stat="mean", n=bootstrap_n, seed=bootstrap_seed),
+                    share_each_input_ge_30=bootstrap(((red["reduction_u1"] >= 0.3) & (red["reduction_u2"] >= 0.3)).astype(float),
+                                                     stat="mean", n=bootstrap_n, seed=bootstrap_seed),
+                    share_claim=bootstrap(((tot >= 0.4) & (red["reduction_u1"] >= 0.3) & (red["reduction_u2"] >= 0.3)).astype(float),
+                                          stat="mean", n=bootstrap_n, seed=bootstrap_seed),
+                    share_negative=_g(float((tot < 0).mean())),
+                    median_u1=_g(red["reduction_u1"].median()), median_u2=_g(red["reduction_u2"].median()))
+            doc["C3"][key] = entry
+    return doc
+
+
+def worst_environments(table: pd.DataFrame, claim: str, method: str, *, k: int, das: str = "das") -> list[dict]:
+    """The ``k`` environments that break ``claim`` worst for ``method`` (with why), worst first."""
+    rows = _rows(table, method)
+    ok = rows[[_b(v) for v in rows["feasible"]]]
+    out: list[tuple[float, str, str]] = []
+    if claim == "C1":
+        for e, r in ok.iterrows():
+            peak = float(r["peak_over_u_max"])
+            if r["sim_status"] != "completed" or peak > 1.0:
+                out.append((-(peak + (10.0 if r["sim_status"] != "completed" else 0.0)), e,
+                            f"peak |u|/u_max = {peak:.3f}" + (", left its tube" if r["sim_status"] != "completed" else "")))
+    elif claim == "C2":
+        for e, r in ok.iterrows():
+            peak = float(r["peak_over_u_max"])
+            if peak <= 1.0 and r["sim_status"] == "completed":
+                out.append((peak, e, f"peak |u|/u_max = {peak:.3f}"))
+    elif claim == "C3":
+        red = reduction_table(table, method, das)
+        for r in red.itertuples():
+            if not (r.reduction_total >= 0.4 and r.reduction_u1 >= 0.3 and r.reduction_u2 >= 0.3):
+                out.append((r.reduction_total, r.env, f"reduction {r.reduction_total:.0%} (u1 {r.reduction_u1:.0%}, u2 {r.reduction_u2:.0%})"))
+    elif claim == "C4":
+        for e, r in ok.iterrows():
+            ex = int(r["mc_random_exits"]) + int(r["mc_worst_exits"]) + (r["sat_status"] != "completed")
+            if ex:
+                out.append((-ex, e, f"{ex} of {int(r['mc_runs']) + 1} saturated runs left the tube"))
+    elif claim == "C5":
+        for e, r in ok.iterrows():
+            if not _b(r["certificate_passed"]):
+                failed = [f for f in str(r["certificate_failed"]).split(";") if f]
+                out.append((-len(failed), e, "failed: " + ", ".join(failed)))
+    else:
+        raise ValueError(f"worst_environments: unknown claim {claim!r}")
+    out.sort(key=lambda v: (v[0], v[1]))
+    return [{"env": e, "why": why} for _, e, why in out[:k]]
+
+
+def _pct(doc: Mapping | None, fmt: str = "{:.0%}") -> str:
+    if not doc or doc.get("value") is None:
+        return "n/a"
+    lo, hi = doc["ci95"]
+    return f"{fmt.format(doc['value'])} [{fmt.format(lo)}, {fmt.format(hi)}]"
+
+
+def _tally(d: Mapping) -> str:
+    return ", ".join(f"{k} {v}" for k, v in d.items()) or "none"
+
+
+def report_markdown(doc: Mapping, *, name: str, seed: int, worst: Mapping[str, Sequence[Mapping]], figures: Sequence[str],
+                    envs_dir: str) -> str:
+    """The population report: every claim's share, interval and tally, the worst cases with seeds."""
+    n = doc["environments"]
+    L = [f"# Population `{name}`: the paper's claims over {n} environments", "",
+         f"Environments drawn by `stt.population` from seed {seed} (environment `eNNNN` from the seed pair "
+         f"`[{seed}, NNNN]`); every one is an ordinary config in `{envs_dir}/<env>/config.yaml` and reruns alone "
+         "with `snakemake -j2 --configfile <that file>`. Shares are of the environments where the claim could be "
+         "evaluated (n); the rest are tallied by status. Brackets: bootstrap 95 % intervals. "
+         "Method: docs/design.md section 7.", "",
+         "## Feasibility", "", "| method | feasible | of |", "|---|---|---|"]
+    L += [f"| {m} | {v} | {n} |" for m, v in doc["feasible"].items()]
+    L += ["", f"## C1: {CLAIMS['C1']}", "", "| method | holds | share [95 % CI] | highest peak / u_max | not evaluated |",
+          "|---|---|---|---|---|"]
+    for m, c in doc["C1"].items():
+        L.append(f"| {m} | {c['holds']} of {c['of']} | {_pct(c)} | {c['peak_max']} | {_tally(c['not_evaluated'])} |")
+    L += ["", "C1 against how deep the straight-line tube (half-width w_min) runs into the obstacles:", "",
+          "| method | straight-line overlap | holds | median peak / u_max |", "|---|---|---|---|"]
+    for m, bins in doc["C1_by_straight_overlap"].items():
+        for label, b in bins.items():
+            L.append(f"| {m} | {label} | {b['holds']} of {b['of']} | {b['peak_median']} |")
+    L += ["", f"## C2: {CLAIMS['C2']}", "", "| variant | holds | share [95 % CI] | median peak / u_max | undetermined (left tube first) | not evaluated |",
+          "|---|---|---|---|---|---|"]
+    for d, c in doc["C2"].items():
+        L.append(f"| {d} | {c['holds']} of {c['of']} | {_pct(c)} | {c['peak_median']} | {c['undetermined_tube_exit']} | {_tally(c['not_evaluated'])} |")
+    L += ["", f"## C3: {CLAIMS['C3']}", "",
+          "| proposed vs baseline | compared | median reduction [95 % CI] | IQR | share >= 40 % total | share >= 30 % each input | share meeting both | share negative |",
+          "|---|---|---|---|---|---|---|---|"]
+    for key, c in doc["C3"].items():
+        if not c["n"]:
+            L.append(f"| {key} | 0 of {c['environments']} | n/a | | | | | |")
+            continue
+        iqr = f"{c['iqr'][0]:.0%} to {c['iqr'][1]:.0%}"
+        L.append(f"| {key} | {c['n']} of {c['environments']} | {_pct(c['median'])} | {iqr} | {_pct(c['share_total_ge_40'])} | "
+                 f"{_pct(c['share_each_input_ge_30'])} | {_pct(c['share_claim'])} | {c['share_negative']:.0%} |")
+    L += ["", f"## C4: {CLAIMS['C4']}", "",
+          "| method | no exit in any run | random only | worst case only | runs per tube | not evaluated |", "|---|---|---|---|---|---|"]
+    for m, c in doc["C4"].items():
+        L.append(f"| {m} | {c['holds']} of {c['of']}: {_pct(c)} | {_pct(c['random_only'])} | {_pct(c['worst_only'])} | "
+                 f"{c['runs_per_tube'] + 1} | {_tally(c['not_evaluated'])} |")
+    L += ["", f"## C5: {CLAIMS['C5']}", "", "| variant | holds | share [95 % CI] | meets an obstacle between samples | not evaluated |",
+          "|---|---|---|---|---|"]
+    for d, c in doc["C5"].items():
+        L.append(f"| {d} | {c['holds']} of {c['of']} | {_pct(c)} | {c['obstacle_failures']} | {_tally(c['not_evaluated'])} |")
+    L += ["", "Proposed tubes passing the all-t certificate: "
+          + ", ".join(f"{m} {c['holds']} of {c['of']}" for m, c in doc["proposed_certified"].items()) + ".", "",
+          "## Worst cases (rerun with the environment's config)", ""]
+    for key, items in worst.items():
+        L.append(f"- **{key}**: " + ("; ".join(f"`{w['env']}` ({w['why']})" for w in items) if items else "no environment breaks it"))
+    L += ["", "## Figures", ""] + [f"- `{f}`" for f in figures] + [""]
+    return "\n".join(L)
+
+
+#: The gallery of each claim: (method whose claim it is, baseline for C3).
+GALLERY = {"C1": "proposed", "C2": "das", "C3": "proposed", "C4": "proposed", "C5": "das"}
+
+
+def claims_document(summary_csv, *, spec: Mapping[str, Any]) -> dict:
+    """claims.json: :func:`claims` plus the worst environments of every claim and method."""
+    table = pd.read_csv(summary_csv)
+    boot = spec.get("bootstrap") or {}
+    doc = claims(table, bootstrap_n=int(boot.get("n", 2000)), bootstrap_seed=int(boot.get("seed", 0)))
+    k = int(spec.get("gallery", 6))
+    methods = set(table["method"])
+    worst: dict[str, list] = {}
+    for claim in ("C1", "C4"):
+        for m in (x for x in PROPOSED_METHODS if x in methods):
+            worst[f"{claim} {m}"] = worst_environments(table, claim, m, k=k)
+    for claim in ("C2", "C5"):
+        for d in (x for x in DAS_METHODS if x in methods):
+            worst[f"{claim} {d}"] = worst_environments(table, claim, d, k=k)
+    if "das" in methods:
+        for m in (x for x in PROPOSED_METHODS if x in methods):
+            worst[f"C3 {m} vs das"] = worst_environments(table, "C3", m, k=k, das="das")
+    doc["worst"] = worst
+    doc["population"] = {"name": spec["name"], "seed": int(spec.get("seed", 0)), "size": int(spec["size"])}
+    return doc
+
+
+def gallery_key(claim: str) -> str:
+    """The ``worst`` entry a claim's gallery shows."""
+    m = GALLERY[claim]
+    return f"C3 {m} vs das" if claim == "C3" else f"{claim} {m}"
+
+
+def write_report(summary_csv, claims_json, *, spec: Mapping[str, Any], envs_dir, outputs: Mapping[str, str]) -> None:
+    """Figures (``outputs``: ``cdf_png``/``cdf_pdf``, ``hist_png``/``hist_pdf``, ``gallery_<C>_png``/``_pdf``)
+    and the markdown report (``outputs["report"]``), from the summary and claims files only."""
+    import json
+    import os
+
+    from .atomic import atomic_write_text
+    from .population_plots import gallery, peak_histograms, reduction_cdf
+
+    table = pd.read_csv(summary_csv)
+    doc = json.loads(open(claims_json).read())
+    name = spec["name"]
+    methods = set(table["method"])
+    reductions = {p: {d: reduction_table(table, p, d)["reduction_total"].tolist() for d in DAS_METHODS if d in methods}
+                  for p in PROPOSED_METHODS if p in methods}
+    reduction_cdf(reductions, out_png=outputs["cdf_png"], out_pdf=outputs["cdf_pdf"],
+                  title=f"population {name}: effort reduction against the Das et al. variants ({doc['environments']} environments)")
+    peak_histograms(table, out_png=outputs["hist_png"], out_pdf=outputs["hist_pdf"],
+                    title=f"population {name}: peak |u| / u_max of the unsaturated PPC")
+    figures = [outputs["cdf_png"], outputs["hist_png"]]
+    for claim in GALLERY:
+        key = gallery_key(claim)
+        png, pdf = outputs[f"gallery_{claim}_png"], outputs[f"gallery_{claim}_pdf"]
+        gallery(claim, doc["worst"].get(key, []), envs_dir=envs_dir, out_png=png, out_pdf=pdf,
+                description=f"{CLAIMS[claim]} ({key})")
+        figures.append(png)
+    report = outputs["report"]
+    rel = [os.path.relpath(f, os.path.dirname(report)) for f in figures]
+    atomic_write_text(report, report_markdown(doc, name=name, seed=int(spec.get("seed", 0)), worst=doc["worst"],
+                                              figures=rel, envs_dir=str(envs_dir)))

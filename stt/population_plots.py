@@ -1,0 +1,160 @@
+"""Figures of a population study (matplotlib, Agg; files in, files out, nothing re-run).
+
+* :func:`reduction_cdf` -- the empirical CDF of the effort reduction
+  ``1 - sum_sq(proposed) / sum_sq(das)`` over environments (claim C3), one panel per
+  alpha mode, one curve per baseline variant, the paper's "about 50 %" and our 40 % marked;
+* :func:`peak_histograms` -- ``max_i peak |u_i| / u_max,i`` of the unsaturated PPC per
+  method (claims C1, C2), the limit at 1;
+* :func:`gallery` -- the environments that break a claim worst: obstacles, ``S``, ``T``,
+  the tubes' footprints, the trajectories (read back from the MCAP logs) and tube exits.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Patch, Polygon, Rectangle  # noqa: E402
+
+from .plotting import STYLE, _footprint_mask, _save  # noqa: E402
+
+__all__ = ["reduction_cdf", "peak_histograms", "gallery", "GALLERY_METHODS"]
+
+_COLORS = {"proposed": "#0072B2", "proposed-conservative": "#56B4E9", "das": "#D55E00", "das-authors-0.35": "#E69F00",
+           "das-authors-0.6": "#CC79A7", "das-authors-deg7": "#999999"}
+#: Which tubes a claim's gallery shows.
+GALLERY_METHODS = {"C1": ("proposed", "das"), "C2": ("proposed", "das"), "C3": ("proposed", "das"),
+                   "C4": ("proposed",), "C5": ("proposed", "das")}
+
+
+def _color(name: str) -> str:
+    return _COLORS.get(name, "#333333")
+
+
+def reduction_cdf(reductions: Mapping[str, Mapping[str, Sequence[float]]], *, out_png, out_pdf, title: str) -> None:
+    """``reductions[alpha mode][das variant]`` = per-environment total reductions (fractions)."""
+    modes = list(reductions)
+    with matplotlib.rc_context(STYLE):
+        fig = Figure(figsize=(3.4 * max(1, len(modes)), 3.0), layout="constrained")
+        axes = fig.subplots(1, max(1, len(modes)), squeeze=False, sharey=True)[0]
+        for ax, mode in zip(axes, modes):
+            for variant, values in reductions[mode].items():
+                x = np.sort(np.asarray(values, dtype=float))
+                if x.size:
+                    ax.step(100 * x, np.arange(1, x.size + 1) / x.size, where="post", color=_color(variant),
+                            label=f"vs {variant} (n = {x.size})")
+            ax.axvline(50, color="0.3", linestyle=":", linewidth=0.8)
+            ax.axvline(40, color="0.3", linestyle="--", linewidth=0.8)
+            ax.text(50, 0.02, " paper: ~50 %", fontsize=7, color="0.3")
+            ax.set_xlabel("effort reduction, total sum of $u^2$ (%)")
+            ax.set_title(mode, fontsize=9)
+            ax.legend(loc="upper left", fontsize=7)
+            ax.set_ylim(0, 1.02)
+        axes[0].set_ylabel("share of environments")
+        fig.suptitle(title, fontsize=9)
+        _save(fig, out_pdf=out_pdf, out_png=out_png)
+
+
+def peak_histograms(table: pd.DataFrame, *, out_png, out_pdf, title: str) -> None:
+    """One panel per method: histogram of the unsaturated peak ``|u| / u_max`` (feasible runs)."""
+    methods = list(dict.fromkeys(table["method"]))
+    cols = 3
+    rows = int(np.ceil(len(methods) / cols))
+    feas = table[table["feasible"].astype(str) == "True"]
+    peaks = feas["peak_over_u_max"].astype(float)
+    hi = max(2.0, float(np.nanmax(peaks)) if len(peaks) else 2.0)
+    bins = np.linspace(0.0, hi * 1.02, 41)
+    with matplotlib.rc_context(STYLE):
+        fig = Figure(figsize=(7.0, 2.1 * rows + 0.4), layout="constrained")
+        axes = fig.subplots(rows, cols, squeeze=False).ravel()
+        for ax, m in zip(axes, methods):
+            v = feas.loc[feas["method"] == m, "peak_over_u_max"].astype(float).dropna()
+            n_all = int((table["method"] == m).sum())
+            ax.hist(v, bins=bins, color=_color(m), alpha=0.85)
+            ax.axvline(1.0, color="red", linewidth=0.9)
+            over = int((v > 1.0).sum())
+            ax.set_title(f"{m}: {over} of {len(v)} above u_max ({n_all - len(v)} infeasible)", fontsize=8)
+            ax.set_xlabel(r"peak $|u_i| / u_{max,i}$ (unsaturated)")
+        for ax in axes[len(methods):]:
+            ax.set_visible(False)
+        fig.suptitle(title, fontsize=9)
+        _save(fig, out_pdf=out_pdf, out_png=out_png)
+
+
+def _panel(ax, env_dir: Path, methods: Sequence[str], *, saturated: bool, title: str) -> None:
+    from .mcaplog import read_log
+    from .task import task_from_config
+    from .tube import load_tube
+
+    import yaml
+
+    cfg = yaml.safe_load((env_dir / "config.yaml").read_text())
+    task = task_from_config(cfg)
+    ws = task.workspace
+    for obs in task.obstacles:
+        ax.add_patch(Polygon(obs.vertices_2d(clip=ws), closed=True, facecolor="0.72", edgecolor="0.3", linewidth=0.6))
+    for box, color in ((task.start, "#B8E186"), (task.target, "#FDD49E")):
+        ax.add_patch(Rectangle(box.lower, *(2 * box.half_width), facecolor=color, edgecolor="0.2", linewidth=0.6))
+    xs = np.arange(ws.lower[0], ws.upper[0] + 0.02, 0.02)
+    ys = np.arange(ws.lower[1], ws.upper[1] + 0.02, 0.02)
+    for m in methods:
+        tube_path = env_dir / "tubes" / f"{m}.json"
+        if not tube_path.is_file():
+            ax.text(0.02, 0.02 + 0.08 * list(methods).index(m), f"{m}: infeasible", transform=ax.transAxes,
+                    fontsize=6, color=_color(m))
+            continue
+        tube = load_tube(tube_path)
+        mask = _footprint_mask(tube, xs, ys).astype(float)
+        ax.contourf(xs, ys, mask, levels=[0.5, 1.5], colors=[_color(m)], alpha=0.18)
+        ax.contour(xs, ys, mask, levels=[0.5], colors=[_color(m)], linewidths=0.5)
+        logs = [(env_dir / "logs" / f"{m}.mcap", "-")]
+        if saturated:
+            logs.append((env_dir / "logs" / f"{m}-saturated.mcap", "--"))
+        for path, style in logs:
+            if not path.is_file():
+                continue
+            log, _ = read_log(path)
+            ax.plot(log.y[:, 0], log.y[:, 1], style, color=_color(m), linewidth=0.8)
+            if log.status == "tube_exit":
+                ax.plot(log.y[-1, 0], log.y[-1, 1], "x", color="red", markersize=5)
+    ax.set_xlim(ws.lower[0], ws.upper[0])
+    ax.set_ylim(ws.lower[1], ws.upper[1])
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_title(title, fontsize=6.5)
+    ax.tick_params(labelsize=6)
+
+
+def gallery(claim: str, worst: Sequence[Mapping[str, str]], *, envs_dir, out_png, out_pdf, description: str) -> None:
+    """Up to six environments that break ``claim`` worst (``worst``: dicts with ``env`` and ``why``)."""
+    methods = GALLERY_METHODS[claim]
+    n = max(1, len(worst))
+    cols = 3
+    rows = int(np.ceil(n / cols))
+    with matplotlib.rc_context(STYLE):
+        fig = Figure(figsize=(7.0, 2.5 * rows + 0.6), layout="constrained")
+        axes = fig.subplots(rows, cols, squeeze=False).ravel()
+        if not worst:
+            axes[0].text(0.5, 0.5, f"no environment breaks {claim}", ha="center", va="center", transform=axes[0].transAxes)
+            axes[0].set_axis_off()
+        for ax, w in zip(axes, worst):
+            _panel(ax, Path(envs_dir) / w["env"], methods, saturated=claim == "C4", title=f"{w['env']}: {w['why']}")
+        for ax in axes[max(1, len(worst)):]:
+            ax.set_visible(False)
+        handles = [Patch(facecolor=_color(m), alpha=0.35, edgecolor=_color(m)) for m in methods]
+        labels = [f"{m} tube, unsaturated PPC" for m in methods]
+        if claim == "C4":
+            handles.append(Line2D([], [], color=_color("proposed"), linestyle="--"))
+            labels.append("saturated PPC, config's disturbance")
+        handles.append(Line2D([], [], marker="x", color="red", linestyle="none"))
+        labels.append("tube exit")
+        fig.legend(handles, labels, loc="outside lower center", ncols=len(handles), fontsize=7)
+        fig.suptitle(f"{claim} broken worst: {description}", fontsize=9)
+        _save(fig, out_pdf=out_pdf, out_png=out_png)

@@ -1,0 +1,216 @@
+"""Every method in every environment of a population, in batches (docs/design.md section 7).
+
+Per environment (:func:`run_environment`) and method of :data:`METHODS`:
+
+* synthesis (:func:`stt.pipeline.synthesize`): the proposed NLP of eq. ``stts_opt`` with
+  ``alpha = g_up + g_low`` (``proposed``, the paper's eq. ``stt_opt_actuator_constraints``)
+  and ``alpha = g_low`` (``proposed-conservative``); the Das et al. baseline at our default
+  (``das``) and as its authors publish it (``das-authors-0.35``, ``das-authors-0.6``: the
+  diagonal obstacle test, monomials in raw seconds, sample steps 0.35 s and 0.6 s, full
+  widths 0.42-0.45 m as in their omnidirectional-robot script), and ``das-authors-deg7``,
+  the same at degree 7 and 0.6 s, a sensitivity reading (degree 7 is the proposed
+  method's degree; the authors' scripts use 5);
+* the all-t certificate of the tube (:func:`stt.pipeline.verify`);
+* the unsaturated PPC of Section Comparison, ``u = -K ln((1 + e) / (1 - e))``, logged as
+  MCAP (:func:`stt.pipeline.simulate_to_log`): peak ``|u_i|``, ``sum_k u_i^2``;
+* for the proposed tubes, the saturated PPC of eq. ``control_scheme`` under the config's
+  disturbance (logged) and under disturbances bounded by ``d_up`` (claim C4):
+  :func:`stt.robustness.monte_carlo` with ``n_random`` seeded random disturbances per hold
+  time, the ``outward`` worst case and the four constant corners.
+
+An infeasible synthesis or a Z3 timeout is a row with its status, never a failed job;
+a run that leaves its tube is a row with ``sim_status = tube_exit``. Rows hold no
+wall-clock time (equal configs give byte-identical CSVs); times go to the timings CSV.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from .atomic import atomic_write_text
+from .population import Environment, PopulationSpec, environment_yaml
+
+__all__ = ["METHODS", "PROPOSED_METHODS", "DAS_METHODS", "method_config", "run_environment", "run_batch",
+           "ROW_COLUMNS", "TIMING_COLUMNS", "write_csv", "env_files", "summarize"]
+
+_AUTHORS = {"degree": 5, "eta_min": 0.42, "eta_max": 0.45, "obstacle_test": "diagonal", "time_basis": "seconds"}
+
+#: name -> (synthesis kind, overrides of ``synthesis.<kind>``).
+METHODS: dict[str, tuple[str, dict]] = {
+    "proposed": ("proposed", {"alpha_mode": "paper"}),
+    "proposed-conservative": ("proposed", {"alpha_mode": "conservative"}),
+    "das": ("das", {}),
+    "das-authors-0.35": ("das", {**_AUTHORS, "sample_dt": 0.35}),
+    "das-authors-0.6": ("das", {**_AUTHORS, "sample_dt": 0.6}),
+    "das-authors-deg7": ("das", {**_AUTHORS, "degree": 7, "sample_dt": 0.6}),
+}
+PROPOSED_METHODS = tuple(m for m, (k, _) in METHODS.items() if k == "proposed")
+DAS_METHODS = tuple(m for m, (k, _) in METHODS.items() if k == "das")
+
+ROW_COLUMNS = ["env", "index", "seed", "n_obstacles", "straight_overlap_m", "t_c", "u_max", "method", "feasible",
+               "status", "certificate_passed", "certificate_failed", "u1_peak", "u2_peak", "u1_sum_sq", "u2_sum_sq",
+               "peak_over_u_max", "sim_status", "exit_t", "detour", "sat_status", "sat_peak_over_u_max", "mc_runs",
+               "mc_random_exits", "mc_worst_exits", "message"]
+TIMING_COLUMNS = ["env", "method", "batch", "synthesis_s", "certify_s", "simulate_s", "robustness_s", "total_s"]
+FLOAT_FORMAT = "%.9g"
+
+
+def method_config(cfg: Mapping[str, Any], method: str) -> dict:
+    """The environment's config with ``method``'s overrides of ``synthesis.<kind>`` applied."""
+    if method not in METHODS:
+        raise ValueError(f"population.methods: unknown method {method!r} (expected one of {', '.join(METHODS)})")
+    kind, over = METHODS[method]
+    out = copy.deepcopy(dict(cfg))
+    out["synthesis"][kind].update(copy.deepcopy(over))
+    return out
+
+
+def write_csv(table: pd.DataFrame, path) -> None:
+    """CSV with fixed float formatting and ``\\n`` line ends (equal numbers, equal bytes)."""
+    atomic_write_text(path, table.to_csv(index=False, float_format=FLOAT_FORMAT, lineterminator="\n"))
+
+
+def env_files(env_dir: Path, method: str) -> dict[str, Path]:
+    return {"tube": env_dir / "tubes" / f"{method}.json", "certificate": env_dir / "certificates" / f"{method}.json",
+            "log": env_dir / "logs" / f"{method}.mcap", "saturated": env_dir / "logs" / f"{method}-saturated.mcap"}
+
+
+def _detour(tube) -> float:
+    """Length of the tube centre's path over the straight distance between its ends (1 = straight)."""
+    t = np.linspace(0.0, tube.t_c, 401)
+    c = tube.center(t)  # (m, n)
+    length = float(np.sum(np.linalg.norm(np.diff(c, axis=1), axis=0)))
+    chord = float(np.linalg.norm(c[:, -1] - c[:, 0]))
+    return length / chord if chord > 0 else float("nan")
+
+
+def _robustness(cfg: Mapping[str, Any], tube, spec: PopulationSpec, index: int) -> dict:
+    """C4: the saturated PPC under ``n_random`` random disturbances per hold time (seeded by the
+    environment), the outward worst case and the four constant corners, all ``|d_i| <= d_up,i``."""
+    from .robustness import monte_carlo
+    from .simulate import controller_from_config, simulation_options_from_config
+
+    m = tube.m
+    runs = monte_carlo(tube, controller_from_config(cfg, m, saturated=True), simulation_options_from_config(cfg, m),
+                       d_up=cfg["system"]["d_up"], n=spec.n_random, seed=1000 * index, hold_s=spec.hold_s,
+                       outward=True, corners=True)
+    exits = runs["status"] == "tube_exit"
+    random_kind = runs["kind"] == "random"
+    return {"mc_runs": int(len(runs)), "mc_random_exits": int((exits & random_kind).sum()),
+            "mc_worst_exits": int((exits & ~random_kind).sum())}
+
+
+def _log_effort(log, m: int) -> dict:
+    from .sweep import _log_effort as effort_of_log
+
+    return effort_of_log(log, m)
+
+
+def run_environment(env: Environment, spec: PopulationSpec, *, methods: Sequence[str], env_dir) -> tuple[list[dict], list[dict]]:
+    """Every method in one environment; writes its config, tubes, certificates and logs under ``env_dir``."""
+    from .errors import SynthesisError
+    from .pipeline import simulate_to_log, synthesize, verify
+    from .tube import load_tube
+
+    env_dir = Path(env_dir)
+    atomic_write_text(env_dir / "config.yaml", environment_yaml(
+        env, spec, method_overrides={m: {f"synthesis.{METHODS[m][0]}": METHODS[m][1]} for m in methods}))
+    task = env.config["task"]
+    u_max = [float(u) for u in env.config["controller"]["u_max"]]
+    m = len(u_max)
+    base = {"env": env.id, "index": env.index, "seed": f"{env.seed[0]}:{env.seed[1]}", "n_obstacles": len(task["obstacles"]),
+            "straight_overlap_m": env.straight_overlap_m, "t_c": float(task["t_c"]),
+            "u_max": max(u_max) if len(set(u_max)) == 1 else str(u_max)}
+    rows, timings = [], []
+    for method in methods:
+        cfg = method_config(env.config, method)
+        kind = METHODS[method][0]
+        files = env_files(env_dir, method)
+        row: dict[str, Any] = {**base, "method": method, "message": ""}
+        timing: dict[str, Any] = {"env": env.id, "method": method, "certify_s": 0.0, "simulate_s": 0.0, "robustness_s": 0.0}
+        t0 = time.perf_counter()
+        try:
+            stats = synthesize(cfg, kind, files["tube"])
+        except SynthesisError as exc:
+            for path in files.values():  # no stale result of an earlier run may survive
+                path.unlink(missing_ok=True)
+            row.update(feasible=False, status=exc.status or "failed", message=str(exc).replace("\n", " "))
+            timing.update(synthesis_s=time.perf_counter() - t0, total_s=time.perf_counter() - t0)
+            rows.append(row)
+            timings.append(timing)
+            continue
+        t1 = time.perf_counter()
+        cert = verify(cfg, files["tube"], files["certificate"])
+        t2 = time.perf_counter()
+        sim_cfg = {k: cfg[k] for k in ("task", "controller", "simulation")}
+        log = simulate_to_log(sim_cfg, files["tube"], files["log"], method=method)
+        effort = _log_effort(log, m)
+        peaks = [effort[f"u{i + 1}_peak"] for i in range(m)]
+        row.update(feasible=True, status=str(stats.get("status", "")), certificate_passed=bool(cert.passed),
+                   certificate_failed=";".join(cert.failed), sim_status=log.status,
+                   exit_t=log.events[0]["t"] if log.status == "tube_exit" else None)
+        row.update({f"u{i + 1}_peak": peaks[i] for i in range(m)})
+        row.update({f"u{i + 1}_sum_sq": effort[f"u{i + 1}_sum_sq"] for i in range(m)})
+        row["peak_over_u_max"] = None if None in peaks else max(p / u for p, u in zip(peaks, u_max))
+        tube = load_tube(files["tube"])
+        row["detour"] = _detour(tube) if kind == "proposed" else None
+        t3 = time.perf_counter()
+        if kind == "proposed":
+            sat = simulate_to_log(sim_cfg, files["tube"], files["saturated"], method=method, saturated=True)
+            sat_peaks = _log_effort(sat, m)
+            row["sat_status"] = sat.status
+            sp = [sat_peaks[f"u{i + 1}_peak"] for i in range(m)]
+            row["sat_peak_over_u_max"] = None if None in sp else max(p / u for p, u in zip(sp, u_max))
+            row.update(_robustness(cfg, tube, spec, env.index))
+        t4 = time.perf_counter()
+        timing.update(synthesis_s=t1 - t0, certify_s=t2 - t1, simulate_s=t3 - t2, robustness_s=t4 - t3, total_s=t4 - t0)
+        rows.append(row)
+        timings.append(timing)
+    return rows, timings
+
+
+def run_batch(envs: Sequence[Environment | Mapping], spec: PopulationSpec, *, methods: Sequence[str], envs_dir,
+              out_csv=None, timings_csv=None, batch: str = "") -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Every (environment, method) of a batch in this process (the proposed NLP is built once per
+    obstacle count and reused); per-environment files under ``envs_dir/<id>/``, then the batch CSVs."""
+    items = sorted((e if isinstance(e, Environment) else Environment.from_params(e) for e in envs), key=lambda e: e.index)
+    if not items:
+        raise ValueError("run_batch: no environments")
+    rows, timings = [], []
+    for env in items:
+        r, t = run_environment(env, spec, methods=methods, env_dir=Path(envs_dir) / env.id)
+        rows += r
+        timings += [{**x, "batch": batch} for x in t]
+    table = pd.DataFrame(rows, columns=ROW_COLUMNS)
+    times = pd.DataFrame(timings, columns=TIMING_COLUMNS)
+    if out_csv is not None:
+        write_csv(table, out_csv)
+    if timings_csv is not None:
+        write_csv(times, timings_csv)
+    return table, times
+
+
+def summarize(batch_csvs: Sequence, timing_csvs: Sequence, *, summary_csv, timings_csv, envs_dir=None) -> pd.DataFrame:
+    """Concatenate the batch CSVs (in batch order) into ``summary.csv`` and ``timings.csv``.
+
+    The cells are copied as text, so the summary is byte-identical whenever the batches
+    are. With ``envs_dir``, every feasible row's tube, certificate and log must exist.
+    """
+    read = lambda p: pd.read_csv(p, dtype=str, keep_default_na=False)  # noqa: E731
+    table = pd.concat([read(p) for p in batch_csvs], ignore_index=True)
+    times = pd.concat([read(p) for p in timing_csvs], ignore_index=True)
+    if envs_dir is not None:
+        missing = [str(f) for r in table.itertuples(index=False) if r.feasible == "True"
+                   for k, f in env_files(Path(envs_dir) / r.env, r.method).items()
+                   if (k != "saturated" or METHODS[r.method][0] == "proposed") and not f.is_file()]
+        if missing:
+            raise FileNotFoundError(f"per-environment outputs are missing (rerun with --forcerun population_batch): {missing[:5]}")
+    atomic_write_text(summary_csv, table.to_csv(index=False, lineterminator="\n"))
+    atomic_write_text(timings_csv, times.to_csv(index=False, lineterminator="\n"))
+    return table

@@ -1,0 +1,86 @@
+# Populations of environments (config/populations/*.yaml; stt.population, stt.population_study,
+# stt.population_claims, stt.population_plots; docs/design.md section 7).
+#
+#   snakemake -j2 --configfile config/populations/paper.yaml
+#
+# With a `population` section, `rule all` (Snakefile) targets results/populations/<name>/
+# {summary.csv,timings.csv,claims.json} and paper_figures/<name>/ (report and figures).
+# Environments run in batches: one job per `batch_size` environments, one process. Each
+# batch job writes per-environment files (envs/<env>/{config.yaml,tubes,certificates,logs})
+# beside its declared outputs, the batch CSVs (as sweep_batch does); population_summary
+# checks that every per-environment file exists. Summary and report are local rules.
+from stt.population import batches as population_batches
+from stt.population import expand_population
+from stt.population_claims import GALLERY as POPULATION_GALLERY
+from stt.population_study import METHODS as POPULATION_METHODS
+
+if "population" in config:
+    try:
+        POP, POP_ENVS = expand_population(config, default_methods=tuple(POPULATION_METHODS))
+    except ConfigError as exc:
+        raise WorkflowError(f"invalid population, no job was run: {exc}") from None
+    POP_DIR = f"results/populations/{POP.name}"
+    POP_FIGURES = f"paper_figures/{POP.name}"
+    POP_BATCHES = population_batches(POP_ENVS, POP.batch_size)
+    POP_BATCH_IDS = [f"{i:03d}" for i in range(len(POP_BATCHES))]
+    POP_SPEC = canonical(config["population"])
+
+    localrules:
+        population_summary,
+        population_report,
+
+    rule population_batch:
+        """`batch_size` environments in one process: every method's synthesis, all-t certificate,
+        unsaturated and saturated PPC (MCAP logs) and disturbance runs; infeasible runs are rows."""
+        output:
+            csv=f"{POP_DIR}/batches/{{batch}}.csv",
+            timings=f"{POP_DIR}/batches/{{batch}}.timings.csv",
+        params:
+            envs=lambda wc: [e.to_params() for e in POP_BATCHES[int(wc.batch)]],
+            spec=POP_SPEC,
+            methods=list(POP.methods),
+            envs_dir=f"{POP_DIR}/envs",
+        wildcard_constraints:
+            batch=r"\d+",
+        conda:
+            "../envs/stt.yaml"
+        log:
+            f"{POP_DIR}/jobs/batch-{{batch}}.log",
+        script:
+            "../scripts/population_batch.py"
+
+    rule population_summary:
+        """summary.csv (environment order, deterministic), timings.csv and claims.json."""
+        input:
+            csv=expand(f"{POP_DIR}/batches/{{batch}}.csv", batch=POP_BATCH_IDS),
+            timings=expand(f"{POP_DIR}/batches/{{batch}}.timings.csv", batch=POP_BATCH_IDS),
+        output:
+            summary=f"{POP_DIR}/summary.csv",
+            timings=f"{POP_DIR}/timings.csv",
+            claims=f"{POP_DIR}/claims.json",
+        params:
+            spec=POP_SPEC,
+            envs_dir=f"{POP_DIR}/envs",
+        conda:
+            "../envs/stt.yaml"
+        log:
+            f"{POP_DIR}/jobs/summary.log",
+        script:
+            "../scripts/population_summary.py"
+
+    rule population_report:
+        """The reduction CDF, peak histograms, one gallery per claim and the markdown report."""
+        input:
+            summary=f"{POP_DIR}/summary.csv",
+            claims=f"{POP_DIR}/claims.json",
+        output:
+            **population_report_outputs(),
+        params:
+            spec=POP_SPEC,
+            envs_dir=f"{POP_DIR}/envs",
+        conda:
+            "../envs/stt.yaml"
+        log:
+            f"{POP_DIR}/jobs/report.log",
+        script:
+            "../scripts/population_report.py"

@@ -1,0 +1,19 @@
+# One batch of a population's environments in this process (stt.population_study.run_batch);
+# see workflow/rules/population.smk.
+from stt.pipeline import logged
+from stt.population import population_spec_from_config
+from stt.population_study import run_batch
+
+with logged(snakemake.log[0]):
+    spec = population_spec_from_config({"population": snakemake.params.spec})
+    rows, times = run_batch(
+        snakemake.params.envs,
+        spec,
+        methods=snakemake.params.methods,
+        envs_dir=snakemake.params.envs_dir,
+        out_csv=snakemake.output.csv,
+        timings_csv=snakemake.output.timings,
+        batch=snakemake.wildcards.batch,
+    )
+    print(rows.drop(columns=["message"]).to_string(index=False))
+    print(times.to_string(index=False))

@@ -1,0 +1,8 @@
+# Figures and the markdown report of a population (stt.population_plots,
+# stt.population_claims); reads files only. See workflow/rules/population.smk.
+from stt.pipeline import logged
+from stt.population_claims import write_report
+
+with logged(snakemake.log[0]):
+    write_report(snakemake.input.summary, snakemake.input.claims, spec=snakemake.params.spec,
+                 envs_dir=snakemake.params.envs_dir, outputs=dict(snakemake.output.items()))
