@@ -407,5 +407,5 @@ def environment_yaml(env: Environment, spec: PopulationSpec, *, method_overrides
         "# It holds the base settings; the population's methods change only these keys:",
     ]
     for name, over in method_overrides.items():
-        lines.append(f"#   {name}: {yaml.safe_dump(dict(over), default_flow_style=True, sort_keys=True).strip()}")
+        lines.append(f"#   {name}: {yaml.safe_dump(dict(over), default_flow_style=True, sort_keys=True, width=10**6).strip()}")
     return "\n".join(lines) + "\n" + yaml.safe_dump(env.config, sort_keys=True, default_flow_style=None, width=100)

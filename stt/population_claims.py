@@ -123,10 +123,10 @@ def claims(table: pd.DataFrame, *, bootstrap_n: int, bootstrap_seed: int) -> dic
         doc["C1"][m] = _share(within, rows, n_envs, boot, peak_max=_g(peaks.max()) if len(peaks) else None,
                               tube_exit=int((ok["sim_status"] == "tube_exit").sum()))
         bins = _bins(ok["straight_overlap_m"])
-        doc["C1_by_straight_overlap"][m] = {
-            str(label): {"holds": int(within[bins == label].sum()), "of": int((bins == label).sum()),
-                         "peak_median": _g(peaks[bins == label].median()) if (bins == label).any() else None}
-            for label in bins.cat.categories}
+        doc["C1_by_straight_overlap"][m] = [
+            {"straight_overlap": str(label), "holds": int(within[bins == label].sum()), "of": int((bins == label).sum()),
+             "peak_median": _g(peaks[bins == label].median()) if (bins == label).any() else None}
+            for label in bins.cat.categories]
         robust = (ok["sat_status"] == "completed") & (ok["mc_random_exits"].astype(int) == 0) & (ok["mc_worst_exits"].astype(int) == 0)
         doc["C4"][m] = _share(robust, rows, n_envs, boot,
                               random_only=bootstrap(((ok["mc_random_exits"].astype(int) == 0) & (ok["sat_status"] == "completed")).astype(float),
@@ -234,8 +234,8 @@ def report_markdown(doc: Mapping, *, name: str, seed: int, worst: Mapping[str, S
     L += ["", "C1 against how deep the straight-line tube (half-width w_min) runs into the obstacles:", "",
           "| method | straight-line overlap | holds | median peak / u_max |", "|---|---|---|---|"]
     for m, bins in doc["C1_by_straight_overlap"].items():
-        for label, b in bins.items():
-            L.append(f"| {m} | {label} | {b['holds']} of {b['of']} | {b['peak_median']} |")
+        for b in bins:
+            L.append(f"| {m} | {b['straight_overlap']} | {b['holds']} of {b['of']} | {b['peak_median']} |")
     L += ["", f"## C2: {CLAIMS['C2']}", "", "| variant | holds | share [95 % CI] | median peak / u_max | undetermined (left tube first) | not evaluated |",
           "|---|---|---|---|---|---|"]
     for d, c in doc["C2"].items():

@@ -45,12 +45,17 @@ def reduction_cdf(reductions: Mapping[str, Mapping[str, Sequence[float]]], *, ou
     with matplotlib.rc_context(STYLE):
         fig = Figure(figsize=(3.4 * max(1, len(modes)), 3.0), layout="constrained")
         axes = fig.subplots(1, max(1, len(modes)), squeeze=False, sharey=True)[0]
+        every = np.concatenate([np.asarray(v, dtype=float) for r in reductions.values() for v in r.values()] or [np.zeros(0)])
+        lo = min(30.0, 100 * float(every.min())) - 3 if every.size else 0.0
+        hi = max(55.0, 100 * float(every.max())) + 3 if every.size else 100.0
         for ax, mode in zip(axes, modes):
+            ax.set_xlim(lo, hi)
             for variant, values in reductions[mode].items():
                 x = np.sort(np.asarray(values, dtype=float))
                 if x.size:
-                    ax.step(100 * x, np.arange(1, x.size + 1) / x.size, where="post", color=_color(variant),
-                            label=f"vs {variant} (n = {x.size})")
+                    # Extended to the right edge so the last step to 1 is visible.
+                    ax.step(np.append(100 * x, hi), np.append(np.arange(1, x.size + 1) / x.size, 1.0), where="post",
+                            color=_color(variant), label=f"vs {variant} (n = {x.size})")
             ax.axvline(50, color="0.3", linestyle=":", linewidth=0.8)
             ax.axvline(40, color="0.3", linestyle="--", linewidth=0.8)
             ax.text(50, 0.02, " paper: ~50 %", fontsize=7, color="0.3")
@@ -81,7 +86,7 @@ def peak_histograms(table: pd.DataFrame, *, out_png, out_pdf, title: str) -> Non
             ax.hist(v, bins=bins, color=_color(m), alpha=0.85)
             ax.axvline(1.0, color="red", linewidth=0.9)
             over = int((v > 1.0).sum())
-            ax.set_title(f"{m}: {over} of {len(v)} above u_max ({n_all - len(v)} infeasible)", fontsize=8)
+            ax.set_title(f"{m}\n{over} of {len(v)} above u_max, {n_all - len(v)} infeasible", fontsize=7.5)
             ax.set_xlabel(r"peak $|u_i| / u_{max,i}$ (unsaturated)")
         for ax in axes[len(methods):]:
             ax.set_visible(False)
