@@ -151,3 +151,90 @@ def test_options_from_config_names_missing_fields(config):
 
 def test_options_from_config_reads_the_paper_values(options):
     assert options == DasOptions(degree=5, sample_dt=0.5, eta_min=0.4, eta_max=0.8, seed=0, timeout_s=120)
+
+
+# --------------------------------------------------------------------------- audit fixes and the authors' variant
+
+
+def _tube_with_box(task, lower, upper):
+    """A constant tube whose box is ``[lower, upper]`` at every time (degree 0 monomials)."""
+    from stt.tube import MonomialBoundsTube
+
+    return MonomialBoundsTube(np.array(lower, dtype=float)[:, None], np.array(upper, dtype=float)[:, None], task.t_c)
+
+
+def test_a_box_on_an_obstacle_face_within_tol_is_not_reported_as_meeting_it(config, options):
+    # The box's left side lies 1e-12 m inside the wall's right face x = 2.5 (the float error
+    # of a bound Z3 put a rational hair beyond the face). With the tolerance on the strict
+    # side (face_min > b + tol, before the fix) this was reported as meeting the wall.
+    cfg = copy.deepcopy(config)
+    cfg["task"]["obstacles"] = [{"name": "wall", "lower": [2.0, 1.0], "upper": [2.5, 3.0]}]
+    task = task_from_config(cfg)
+    tube = _tube_with_box(task, [2.5 - 1e-12, 1.0], [3.3, 1.4])
+    only_avoid = [v for v in sampled_violations(tube, task, options) if v.startswith("avoid")]
+    assert only_avoid == []
+    inside = _tube_with_box(task, [2.5 - 1e-6, 1.0], [3.3, 1.4])
+    assert any(v.startswith("avoid") for v in sampled_violations(inside, task, options))
+
+
+def test_diagonal_test_accepts_a_box_straddling_a_corner_that_the_box_test_refuses(config, options):
+    cfg = copy.deepcopy(config)
+    cfg["task"]["obstacles"] = [{"name": "corner", "lower": [3.0, 3.0], "upper": [4.0, 4.0]}]
+    task = task_from_config(cfg)
+    # Box [2.7, 3.2] x [3.8, 4.3]: its corner (3.2, 3.8) region overlaps the obstacle, but both
+    # ends of its diagonal, (2.7, 3.8) and (3.2, 4.3), lie outside it.
+    tube = _tube_with_box(task, [2.7, 3.8], [3.2, 4.3])
+    box = [v for v in sampled_violations(tube, task, options) if v.startswith("avoid")]
+    diagonal = [v for v in sampled_violations(tube, task, dataclasses.replace(options, obstacle_test="diagonal"))
+                if v.startswith("avoid")]
+    assert box and diagonal == []
+
+
+def test_authors_variant_solves_in_raw_seconds_and_meets_its_sampled_constraints(config, task):
+    authors = DasOptions(degree=5, sample_dt=0.6, eta_min=0.42, eta_max=0.45, obstacle_test="diagonal",
+                         time_basis="seconds")
+    result = synthesize_das(task, authors)
+    assert result.status == "sat"
+    assert sampled_violations(result.tube, task, authors) == []
+    assert result.stats["obstacle_test"] == "diagonal" and result.stats["time_basis"] == "seconds"
+    width = result.tube.upper(sample_times(task.t_c, 0.6)) - result.tube.lower(sample_times(task.t_c, 0.6))
+    assert np.all(width > 0.42 - 1e-9) and np.all(width < 0.45 + 1e-9)
+
+
+def test_raw_seconds_coefficients_are_converted_exactly_to_normalized_time(task):
+    seconds = DasOptions(degree=3, sample_dt=0.5, eta_min=0.4, eta_max=0.8, time_basis="seconds")
+    result = synthesize_das(task, seconds)
+    # The same constraints hold at every sample whichever basis the solver used.
+    assert sampled_violations(result.tube, task, seconds) == []
+    assert sampled_violations(result.tube, task, dataclasses.replace(seconds, time_basis="normalized")) == []
+
+
+def test_the_default_stats_carry_no_new_keys(result):
+    # The paper run's tube files must stay byte-identical to those before the authors' variant existed.
+    assert "obstacle_test" not in result.stats and "time_basis" not in result.stats
+
+
+@pytest.mark.parametrize("field, value", [("obstacle_test", "corners"), ("time_basis", "minutes")])
+def test_the_variant_options_are_checked(options, field, value):
+    with pytest.raises(ValueError, match=rf"^synthesis\.das\.{field}: must be one of"):
+        dataclasses.replace(options, **{field: value})
+
+
+def test_the_variant_options_come_from_the_config(config):
+    cfg = copy.deepcopy(config)
+    cfg["synthesis"]["das"].update(obstacle_test="diagonal", time_basis="seconds")
+    o = das_options_from_config(cfg)
+    assert (o.obstacle_test, o.time_basis) == ("diagonal", "seconds")
+
+
+def test_the_docstring_and_the_config_say_what_the_authors_do():
+    import stt.baseline
+    from paper_data import CONFIG_PATH
+
+    doc = stt.baseline.__doc__
+    assert "exactly the authors' clause" not in doc
+    assert "ends of its diagonal" in doc
+    text = CONFIG_PATH.read_text()
+    assert "degree 3 to 5" not in text
+    assert "all use monomial bounds of degree 5" in text.replace("\n    #", "")
+    assert "0.35 s and 0.6 s" in text and "0.42 to 0.45 m" in text
