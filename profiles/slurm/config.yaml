@@ -33,6 +33,13 @@ set-resources:
     mem_mb: 3000
     cpus_per_task: 1
     disk_mb: 1000
+  # A population batch (workflow/rules/population.smk): batch_size environments x up to
+  # six methods, about 2-4 s per environment on one core, so 30 min is ample for 25.
+  population_batch:
+    runtime: 30
+    mem_mb: 3000
+    cpus_per_task: 1
+    disk_mb: 2000
   sweep_frontier:
     runtime: 10
     mem_mb: 2000

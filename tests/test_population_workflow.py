@@ -1,0 +1,131 @@
+"""The small fixed population (config/populations/small.yaml, 40 environments) through the
+workflow: every claim's share is printed, and what the measurement supports is asserted.
+
+A claim that does not hold is a strict expected failure carrying its measured share
+(docs/design.md section 7); the shares below are the ones this population gives.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+import pytest
+from workflow_helpers import copy_repo, snakemake
+from test_sweep import job_counts
+
+pytestmark = pytest.mark.workflow
+
+SPEC = "config/populations/small.yaml"
+N_ENVS = 40
+METHODS = ["proposed", "proposed-conservative", "das", "das-authors-0.6"]
+
+
+def _print_claims(doc: dict) -> None:
+    print(f"\npopulation small: {doc['environments']} environments")
+    for claim in ("C1", "C2", "C4", "C5"):
+        for method, c in doc[claim].items():
+            print(f"  {claim} {method}: {c['holds']} of {c['of']} = {c['value']} {c['ci95']}, not evaluated {c['not_evaluated']}")
+    for key, c in doc["C3"].items():
+        if c["n"]:
+            print(f"  C3 {key}: median {c['median']['value']} {c['median']['ci95']}, "
+                  f"share meeting >= 40 % / >= 30 % {c['share_claim']['value']} {c['share_claim']['ci95']} (n = {c['n']})")
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    work = copy_repo(tmp_path_factory.mktemp("population"))
+    snakemake(work, "-j2", "--configfile", SPEC)
+    doc = json.loads((work / "results/populations/small/claims.json").read_text())
+    _print_claims(doc)
+    return work, doc
+
+
+def test_the_slurm_profile_plans_the_population_unchanged(tmp_path):
+    work = copy_repo(tmp_path)
+    proc = snakemake(work, "-n", "--profile", "profiles/slurm", "--configfile", SPEC)
+    assert job_counts(proc) == {"population_batch": 4, "population_summary": 1, "population_report": 1, "all": 1}
+    batch = (proc.stdout + proc.stderr).split("rule population_batch:")[1]
+    resources = next(line for line in batch.splitlines() if line.strip().startswith("resources:"))
+    assert "runtime=30" in resources and "cpus_per_task=1" in resources
+
+
+def test_every_environment_and_method_is_a_row_and_every_file_exists(small):
+    work, _ = small
+    table = pd.read_csv(work / "results/populations/small/summary.csv")
+    assert len(table) == N_ENVS * len(METHODS)
+    assert list(table["method"][: len(METHODS)]) == METHODS
+    for env in table["env"].unique():
+        assert (work / f"results/populations/small/envs/{env}/config.yaml").is_file()
+    figures = work / "paper_figures/small"
+    for name in ("population.md", "reduction_cdf.png", "peak_hist.png", *(f"gallery_C{i}.png" for i in range(1, 6))):
+        assert (figures / name).is_file(), name
+    report = (figures / "population.md").read_text()
+    assert "seed 11" in report and "## C1" in report and "## C5" in report
+    assert not list(work.rglob(".*.tmp")), "temporary files left behind"
+
+
+def test_every_status_is_counted_never_dropped(small):
+    _, doc = small
+    for claim in ("C1", "C2", "C4", "C5"):
+        for method, c in doc[claim].items():
+            counted = c["of"] + sum(c["not_evaluated"].values()) + c.get("undetermined_tube_exit", 0)
+            assert counted == N_ENVS, (claim, method, c)
+    for key, c in doc["C3"].items():
+        assert c["n"] + c["not_compared"] == N_ENVS
+
+
+def test_rerun_with_nothing_changed_runs_nothing_and_lint_is_clean(small):
+    work, _ = small
+    assert job_counts(snakemake(work, "-n", "--configfile", SPEC)) == {}
+    proc = snakemake(work, "--lint", "--configfile", SPEC, check=False)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_c1_conservative_alpha_stays_within_u_max_wherever_it_is_feasible(small):
+    # Measured: 30 of 30 feasible environments (10 of 40 infeasible).
+    c = small[1]["C1"]["proposed-conservative"]
+    assert c["holds"] == c["of"] > 0
+
+
+@pytest.mark.xfail(strict=True, reason="C1 with the paper's alpha = g_up + g_low: measured 12 of 34 feasible "
+                                       "environments within u_max (35 %, 95 % CI 18-50 %), peaks up to 1.48 u_max")
+def test_c1_paper_alpha_stays_within_u_max(small):
+    c = small[1]["C1"]["proposed"]
+    assert c["holds"] == c["of"]
+
+
+@pytest.mark.parametrize("variant", ["das", "das-authors-0.6"])
+def test_c2_das_tubes_need_more_than_u_max(small, variant):
+    # Measured: 40 of 40 (das), 39 of 39 (das-authors-0.6; one run left its tube first).
+    c = small[1]["C2"][variant]
+    assert c["holds"] == c["of"] > 0
+
+
+@pytest.mark.xfail(strict=True, reason="C3 against our default baseline: measured 12 % of 33 compared environments "
+                                       "meet >= 40 % total and >= 30 % on each input (median reduction 33 %)")
+def test_c3_reduction_about_50_percent_against_the_default_baseline(small):
+    assert small[1]["C3"]["proposed vs das"]["share_claim"]["value"] >= 0.5
+
+
+def test_c3_reduction_against_the_authors_baseline_meets_the_reading_in_most_environments(small):
+    # Measured: 67 % (95 % CI 48-82 %) of 33 compared environments, median reduction 44 %.
+    c = small[1]["C3"]["proposed vs das-authors-0.6"]
+    assert c["share_claim"]["value"] >= 0.5 and c["median"]["value"] >= 0.4
+
+
+@pytest.mark.parametrize("method", [
+    pytest.param("proposed", marks=pytest.mark.xfail(strict=True, reason="C4, paper alpha: measured 10 of 34 "
+                                                                           "environments with no tube exit (29 %)")),
+    pytest.param("proposed-conservative", marks=pytest.mark.xfail(strict=True, reason="C4, conservative alpha: "
+                                                                   "measured 10 of 30 with no tube exit (33 %)")),
+])
+def test_c4_saturated_ppc_stays_in_the_tube_under_bounded_disturbances(small, method):
+    c = small[1]["C4"][method]
+    assert c["holds"] == c["of"]
+
+
+@pytest.mark.xfail(strict=True, reason="C5: measured 0 of 40 Das et al. tubes (default and authors' variant) pass "
+                                       "the all-t certificate; 19 and 36 meet an obstacle between samples")
+def test_c5_das_tubes_pass_the_all_t_certificate(small):
+    assert all(c["holds"] == c["of"] for c in small[1]["C5"].values())
