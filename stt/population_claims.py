@@ -140,7 +140,8 @@ def claims(table: pd.DataFrame, *, bootstrap_n: int, bootstrap_seed: int) -> dic
         ok = rows[[_b(v) for v in rows["feasible"]]]
         peaks = ok["peak_over_u_max"].astype(float)
         over = peaks > 1.0
-        # A run that left its tube before any sample exceeded u_max did not measure its demand.
+        # A run that left its tube before any sample exceeded u_max did not measure its demand:
+        # it is tallied as tube_exit (and counted in undetermined_tube_exit), not evaluated.
         measured = over | (ok["sim_status"] == "completed")
         doc["C2"][d] = _share(over[measured], rows, n_envs, boot, undetermined_tube_exit=int((~measured).sum()),
                               peak_median=_g(peaks.median()) if len(peaks) else None)

@@ -166,4 +166,4 @@ def test_one_environment_runs_every_status_is_counted_and_the_rows_are_determini
     doc = claims(pd.read_csv(tmp_path / "a.csv"), bootstrap_n=200, bootstrap_seed=0)
     for claim, method in (("C1", "proposed"), ("C4", "proposed"), ("C2", "das-authors-0.6"), ("C5", "das-authors-0.6")):
         c = doc[claim][method]
-        assert c["of"] + sum(c["not_evaluated"].values()) + c.get("undetermined_tube_exit", 0) == 1
+        assert c["of"] + sum(c["not_evaluated"].values()) == 1

@@ -69,7 +69,7 @@ def test_every_status_is_counted_never_dropped(small):
     _, doc = small
     for claim in ("C1", "C2", "C4", "C5"):
         for method, c in doc[claim].items():
-            counted = c["of"] + sum(c["not_evaluated"].values()) + c.get("undetermined_tube_exit", 0)
+            counted = c["of"] + sum(c["not_evaluated"].values())
             assert counted == N_ENVS, (claim, method, c)
     for key, c in doc["C3"].items():
         assert c["n"] + c["not_compared"] == N_ENVS
