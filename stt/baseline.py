@@ -286,11 +286,6 @@ def _solver(options: DasOptions, ctx: z3.Context) -> z3.Solver:
     return solver
 
 
-def _to_float(value: z3.ArithRef) -> float:
-    q = value.as_fraction()
-    return float(Fraction(q.numerator, q.denominator))
-
-
 def _read(model: z3.ModelRef, variables: list[list[z3.ArithRef]], scale: Fraction = Fraction(1)) -> np.ndarray:
     """Coefficients as floats; ``scale = t_c`` turns raw-seconds ``b_j`` into ``a_j = b_j t_c^j`` exactly."""
     def value(v, j):

@@ -95,11 +95,11 @@ def peak_histograms(table: pd.DataFrame, *, out_png, out_pdf, title: str) -> Non
 
 
 def _panel(ax, env_dir: Path, methods: Sequence[str], *, saturated: bool, title: str) -> None:
+    import yaml
+
     from .mcaplog import read_log
     from .task import task_from_config
     from .tube import load_tube
-
-    import yaml
 
     cfg = yaml.safe_load((env_dir / "config.yaml").read_text())
     task = task_from_config(cfg)

@@ -228,8 +228,9 @@ def test_the_variant_options_come_from_the_config(config):
 
 
 def test_the_docstring_and_the_config_say_what_the_authors_do():
-    import stt.baseline
     from paper_data import CONFIG_PATH
+
+    import stt.baseline
 
     doc = stt.baseline.__doc__
     assert "exactly the authors' clause" not in doc

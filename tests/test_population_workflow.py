@@ -11,8 +11,8 @@ import json
 
 import pandas as pd
 import pytest
-from workflow_helpers import copy_repo, snakemake
 from test_sweep import job_counts
+from workflow_helpers import copy_repo, snakemake
 
 pytestmark = pytest.mark.workflow
 
@@ -71,7 +71,7 @@ def test_every_status_is_counted_never_dropped(small):
         for method, c in doc[claim].items():
             counted = c["of"] + sum(c["not_evaluated"].values())
             assert counted == N_ENVS, (claim, method, c)
-    for key, c in doc["C3"].items():
+    for c in doc["C3"].values():
         assert c["n"] + c["not_compared"] == N_ENVS
 
 
@@ -80,6 +80,14 @@ def test_rerun_with_nothing_changed_runs_nothing_and_lint_is_clean(small):
     assert job_counts(snakemake(work, "-n", "--configfile", SPEC)) == {}
     proc = snakemake(work, "--lint", "--configfile", SPEC, check=False)
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_an_environment_reruns_alone_as_an_ordinary_config(small):
+    work, doc = small
+    env = doc["worst"]["C1 proposed"][0]["env"] if doc["worst"]["C1 proposed"] else "e0000"
+    proc = snakemake(work, "-n", "--configfile", f"results/populations/small/envs/{env}/config.yaml")
+    assert f"results/population-small-{env}/tubes/proposed.json" in proc.stdout
+    assert job_counts(proc).get("synthesize") == 2
 
 
 def test_c1_conservative_alpha_stays_within_u_max_wherever_it_is_feasible(small):
