@@ -65,7 +65,7 @@ def main() -> None:
             sys.exit(f"snakemake failed:\n{proc.stderr[-3000:]}")
         t = pd.read_csv(work / f"results/populations/{name}/timings.csv")
         s = pd.read_csv(work / f"results/populations/{name}/summary.csv")
-        jobs = int(sum(1 for line in proc.stderr.splitlines() if line.strip().startswith("rule ")))
+        jobs = len(list((work / f"results/populations/{name}/jobs").glob("*.log")))
     t = t.merge(s[["env", "method", "feasible"]], on=["env", "method"])
     in_process = float(t["total_s"].sum())
     per_env = wall / args.size

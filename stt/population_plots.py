@@ -113,8 +113,8 @@ def _panel(ax, env_dir: Path, methods: Sequence[str], *, saturated: bool, title:
     for m in methods:
         tube_path = env_dir / "tubes" / f"{m}.json"
         if not tube_path.is_file():
-            ax.text(0.02, 0.02 + 0.08 * list(methods).index(m), f"{m}: infeasible", transform=ax.transAxes,
-                    fontsize=6, color=_color(m))
+            ax.text(0.03, 0.97 - 0.09 * list(methods).index(m), f"{m}: infeasible", transform=ax.transAxes,
+                    fontsize=6.5, color=_color(m), va="top", bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8})
             continue
         tube = load_tube(tube_path)
         mask = _footprint_mask(tube, xs, ys).astype(float)

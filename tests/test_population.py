@@ -167,3 +167,10 @@ def test_one_environment_runs_every_status_is_counted_and_the_rows_are_determini
     for claim, method in (("C1", "proposed"), ("C4", "proposed"), ("C2", "das-authors-0.6"), ("C5", "das-authors-0.6")):
         c = doc[claim][method]
         assert c["of"] + sum(c["not_evaluated"].values()) == 1
+
+
+def test_the_schema_lists_exactly_the_methods_of_the_study():
+    from stt.config import schema
+
+    enum = schema()["properties"]["population"]["properties"]["methods"]["items"]["enum"]
+    assert enum == list(METHODS)
