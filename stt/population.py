@@ -282,7 +282,9 @@ def _vary(cfg: dict, vary: VarySpec, rng: np.random.Generator) -> None:
     """Apply the optional draws in a fixed order (each draws only when enabled)."""
     task, sim = cfg["task"], cfg["simulation"]
     if vary.t_c is not None:
-        task["t_c"] = _r(rng.uniform(*vary.t_c), 2)
+        # A whole number of controller periods, so the run ends with a sample at t_c.
+        period = float(sim.get("control_period", 0.03))
+        task["t_c"] = round(round(float(rng.uniform(*vary.t_c)) / period) * period, 9)
     if vary.u_max is not None:
         u = _r(rng.uniform(*vary.u_max), 2)
         cfg["controller"]["u_max"] = [u] * len(cfg["controller"]["u_max"])

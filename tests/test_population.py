@@ -96,7 +96,7 @@ def test_vary_draws_within_the_ranges(config):
                                                           "disturbance_scale": [0.5, 1.0], "start_target_shift": 0.2}}}).vary)
     for i in range(8):
         cfg = generate_environment(config, spec, i).config
-        assert 6.0 <= cfg["task"]["t_c"] <= 8.0
+        assert 6.0 - 0.015 <= cfg["task"]["t_c"] <= 8.0 + 0.015  # rounded to whole controller periods
         assert 0.8 <= cfg["controller"]["u_max"][0] == cfg["controller"]["u_max"][1] <= 1.2
         d, d_up = np.abs(cfg["simulation"]["disturbance"]["value"]), np.array(cfg["system"]["d_up"])
         np.testing.assert_allclose(d, d_up, atol=1e-4)
