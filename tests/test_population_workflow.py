@@ -105,19 +105,21 @@ def test_c1_paper_alpha_stays_within_u_max(small):
 
 @pytest.mark.parametrize("variant", ["das", "das-authors-0.6"])
 def test_c2_das_tubes_need_more_than_u_max(small, variant):
-    # Measured: 40 of 40 (das), 39 of 39 (das-authors-0.6; one run left its tube first).
+    # Measured: 38 of 38 (das; two runs left their tube before exceeding u_max), 39 of 39
+    # (das-authors-0.6; one).
     c = small[1]["C2"][variant]
     assert c["holds"] == c["of"] > 0
 
 
-@pytest.mark.xfail(strict=True, reason="C3 against our default baseline: measured 12 % of 33 compared environments "
+@pytest.mark.xfail(strict=True, reason="C3 against our default baseline: measured 6 % of 31 compared environments "
                                        "meet >= 40 % total and >= 30 % on each input (median reduction 33 %)")
 def test_c3_reduction_about_50_percent_against_the_default_baseline(small):
     assert small[1]["C3"]["proposed vs das"]["share_claim"]["value"] >= 0.5
 
 
 def test_c3_reduction_against_the_authors_baseline_meets_the_reading_in_most_environments(small):
-    # Measured: 67 % (95 % CI 48-82 %) of 33 compared environments, median reduction 44 %.
+    # Measured: 67 % (95 % CI 48-82 %) of 33 compared environments, median reduction 44 %
+    # (95 % CI 41-48 %).
     c = small[1]["C3"]["proposed vs das-authors-0.6"]
     assert c["share_claim"]["value"] >= 0.5 and c["median"]["value"] >= 0.4
 
@@ -133,7 +135,7 @@ def test_c4_saturated_ppc_stays_in_the_tube_under_bounded_disturbances(small, me
     assert c["holds"] == c["of"]
 
 
-@pytest.mark.xfail(strict=True, reason="C5: measured 0 of 40 Das et al. tubes (default and authors' variant) pass "
-                                       "the all-t certificate; 19 and 36 meet an obstacle between samples")
+@pytest.mark.xfail(strict=True, reason="C5: measured 0 of 40 Das et al. tubes pass the all-t certificate, for the "
+                                       "default and for the authors' variant alike")
 def test_c5_das_tubes_pass_the_all_t_certificate(small):
     assert all(c["holds"] == c["of"] for c in small[1]["C5"].values())
