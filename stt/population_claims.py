@@ -129,10 +129,11 @@ def claims(table: pd.DataFrame, *, bootstrap_n: int, bootstrap_seed: int) -> dic
             for label in bins.cat.categories]
         robust = (ok["sat_status"] == "completed") & (ok["mc_random_exits"].astype(int) == 0) & (ok["mc_worst_exits"].astype(int) == 0)
         doc["C4"][m] = _share(robust, rows, n_envs, boot,
-                              random_only=bootstrap(((ok["mc_random_exits"].astype(int) == 0) & (ok["sat_status"] == "completed")).astype(float),
+                              # The config's own disturbance (constant, at the bound) counts with the worst cases.
+                              random_only=bootstrap((ok["mc_random_exits"].astype(int) == 0).astype(float),
                                                     stat="mean", n=bootstrap_n, seed=bootstrap_seed),
-                              worst_only=bootstrap((ok["mc_worst_exits"].astype(int) == 0).astype(float), stat="mean",
-                                                   n=bootstrap_n, seed=bootstrap_seed),
+                              worst_only=bootstrap(((ok["mc_worst_exits"].astype(int) == 0) & (ok["sat_status"] == "completed")).astype(float),
+                                                   stat="mean", n=bootstrap_n, seed=bootstrap_seed),
                               runs_per_tube=int(ok["mc_runs"].astype(int).max()) if len(ok) else 0)
         doc["proposed_certified"][m] = {"holds": int(sum(_b(v) for v in ok["certificate_passed"])), "of": int(len(ok))}
     for d in (x for x in DAS_METHODS if x in methods):
@@ -252,7 +253,10 @@ def report_markdown(doc: Mapping, *, name: str, seed: int, worst: Mapping[str, S
         L.append(f"| {key} | {c['n']} of {c['environments']} | {_pct(c['median'])} | {iqr} | {_pct(c['share_total_ge_40'])} | "
                  f"{_pct(c['share_each_input_ge_30'])} | {_pct(c['share_claim'])} | {c['share_negative']:.0%} |")
     L += ["", f"## C4: {CLAIMS['C4']}", "",
-          "| method | no exit in any run | random only | worst case only | runs per tube | not evaluated |", "|---|---|---|---|---|---|"]
+          "Random: seeded piecewise-constant disturbances; worst case: the outward disturbance, the four constant "
+          "corners and the config's own (constant) disturbance.", "",
+          "| method | no exit in any run | no exit, random runs | no exit, worst cases | runs per tube | not evaluated |",
+          "|---|---|---|---|---|---|"]
     for m, c in doc["C4"].items():
         L.append(f"| {m} | {c['holds']} of {c['of']}: {_pct(c)} | {_pct(c['random_only'])} | {_pct(c['worst_only'])} | "
                  f"{c['runs_per_tube'] + 1} | {_tally(c['not_evaluated'])} |")

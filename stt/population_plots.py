@@ -43,7 +43,7 @@ def reduction_cdf(reductions: Mapping[str, Mapping[str, Sequence[float]]], *, ou
     """``reductions[alpha mode][das variant]`` = per-environment total reductions (fractions)."""
     modes = list(reductions)
     with matplotlib.rc_context(STYLE):
-        fig = Figure(figsize=(3.4 * max(1, len(modes)), 3.0), layout="constrained")
+        fig = Figure(figsize=(3.4 * max(1, len(modes)), 3.5), layout="constrained")
         axes = fig.subplots(1, max(1, len(modes)), squeeze=False, sharey=True)[0]
         every = np.concatenate([np.asarray(v, dtype=float) for r in reductions.values() for v in r.values()] or [np.zeros(0)])
         lo = min(30.0, 100 * float(every.min())) - 3 if every.size else 0.0
@@ -61,7 +61,7 @@ def reduction_cdf(reductions: Mapping[str, Mapping[str, Sequence[float]]], *, ou
             ax.text(50, 0.02, " paper: ~50 %", fontsize=7, color="0.3")
             ax.set_xlabel("effort reduction, total sum of $u^2$ (%)")
             ax.set_title(mode, fontsize=9)
-            ax.legend(loc="upper left", fontsize=7)
+            ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), ncols=2, fontsize=7)
             ax.set_ylim(0, 1.02)
         axes[0].set_ylabel("share of environments")
         fig.suptitle(title, fontsize=9)
