@@ -21,10 +21,11 @@ PACKAGE = Path(__file__).resolve().parents[2] / "stt"
 #: Navigation section -> modules of ``stt`` documented in it.
 MODULES = {
     "Problem": ["task", "config", "bernstein", "tube"],
-    "Synthesis": ["synthesis", "baseline", "certificate", "recovery"],
+    "Synthesis": ["synthesis", "avoidance", "baseline", "certificate", "recovery"],
     "Simulation": ["dynamics", "control", "simulate", "robustness", "replay"],
     "Logs": ["mcaplog", "foxglove", "effort", "compare"],
     "Results": ["plotting", "report", "reproduction", "latex", "sweep"],
+    "Populations": ["population", "population_study", "population_claims", "population_plots"],
     "Plumbing": ["cli", "pipeline", "inputs", "atomic", "jsonsafe", "errors"],
 }
 
