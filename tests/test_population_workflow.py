@@ -12,7 +12,7 @@ import json
 import pandas as pd
 import pytest
 from test_sweep import job_counts
-from workflow_helpers import copy_repo, snakemake
+from workflow_helpers import cluster_extra_env, copy_repo, snakemake
 
 pytestmark = pytest.mark.workflow
 
@@ -43,7 +43,7 @@ def small(tmp_path_factory):
 
 def test_the_slurm_profile_plans_the_population_unchanged(tmp_path):
     work = copy_repo(tmp_path)
-    proc = snakemake(work, "-n", "--profile", "profiles/slurm", "--configfile", SPEC)
+    proc = snakemake(work, "-n", "--profile", "profiles/slurm", "--configfile", SPEC, env=cluster_extra_env())
     assert job_counts(proc) == {"population_batch": 4, "population_summary": 1, "population_report": 1, "all": 1}
     batch = (proc.stdout + proc.stderr).split("rule population_batch:")[1]
     resources = next(line for line in batch.splitlines() if line.strip().startswith("resources:"))
@@ -91,13 +91,13 @@ def test_an_environment_reruns_alone_as_an_ordinary_config(small):
 
 
 def test_c1_conservative_alpha_stays_within_u_max_wherever_it_is_feasible(small):
-    # Measured: 30 of 30 feasible environments (10 of 40 infeasible).
+    # Measured: 28 of 28 feasible environments (12 of 40 infeasible).
     c = small[1]["C1"]["proposed-conservative"]
     assert c["holds"] == c["of"] > 0
 
 
-@pytest.mark.xfail(strict=True, reason="C1 with the paper's alpha = g_up + g_low: measured 12 of 34 feasible "
-                                       "environments within u_max (35 %, 95 % CI 18-50 %), peaks up to 1.48 u_max")
+@pytest.mark.xfail(strict=True, reason="C1 with the paper's alpha = g_up + g_low: measured 10 of 32 feasible "
+                                       "environments within u_max (31 %, 95 % CI 16-47 %; 8 of 40 infeasible)")
 def test_c1_paper_alpha_stays_within_u_max(small):
     c = small[1]["C1"]["proposed"]
     assert c["holds"] == c["of"]
@@ -111,24 +111,24 @@ def test_c2_das_tubes_need_more_than_u_max(small, variant):
     assert c["holds"] == c["of"] > 0
 
 
-@pytest.mark.xfail(strict=True, reason="C3 against our default baseline: measured 6 % of 31 compared environments "
-                                       "meet >= 40 % total and >= 30 % on each input (median reduction 33 %)")
+@pytest.mark.xfail(strict=True, reason="C3 against our default baseline: measured 7 % of 30 compared environments "
+                                       "meet >= 40 % total and >= 30 % on each input (median reduction 32 %)")
 def test_c3_reduction_about_50_percent_against_the_default_baseline(small):
     assert small[1]["C3"]["proposed vs das"]["share_claim"]["value"] >= 0.5
 
 
 def test_c3_reduction_against_the_authors_baseline_meets_the_reading_in_most_environments(small):
-    # Measured: 67 % (95 % CI 48-82 %) of 33 compared environments, median reduction 44 %
-    # (95 % CI 41-48 %).
+    # Measured: 65 % (95 % CI 48-81 %) of 31 compared environments, median reduction 43 %
+    # (95 % CI 40-48 %).
     c = small[1]["C3"]["proposed vs das-authors-0.6"]
     assert c["share_claim"]["value"] >= 0.5 and c["median"]["value"] >= 0.4
 
 
 @pytest.mark.parametrize("method", [
-    pytest.param("proposed", marks=pytest.mark.xfail(strict=True, reason="C4, paper alpha: measured 10 of 34 "
-                                                                           "environments with no tube exit (29 %)")),
+    pytest.param("proposed", marks=pytest.mark.xfail(strict=True, reason="C4, paper alpha: measured 7 of 32 "
+                                                                           "environments with no tube exit (22 %)")),
     pytest.param("proposed-conservative", marks=pytest.mark.xfail(strict=True, reason="C4, conservative alpha: "
-                                                                   "measured 10 of 30 with no tube exit (33 %)")),
+                                                                   "measured 8 of 28 with no tube exit (29 %)")),
 ])
 def test_c4_saturated_ppc_stays_in_the_tube_under_bounded_disturbances(small, method):
     c = small[1]["C4"][method]
