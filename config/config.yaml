@@ -62,19 +62,28 @@ synthesis:
     # d_safe = 0.1 m leaves >= 0.03 m of true clearance at the samples.
     k: 20.0
     d_safe: 0.1
-    # Obstacle constraints are imposed at t = 0, sample_dt, ..., t_c ("almost
-    # sample-free"); 0.05 s keeps the centre's motion between samples below 0.05 m.
+    # Obstacle avoidance (not the paper's form): "subdivision" proves T(t) clear of
+    # every obstacle for all t on Bernstein pieces, "auto" choosing the pieces
+    # (docs/design.md, "Sample-free avoidance"). "sampled" is the paper's eq.
+    # stt_obs_constr at t = 0, sample_dt, ..., t_c ("almost sample-free"); there
+    # 0.05 s keeps the centre's motion between samples below 0.05 m.
+    avoidance: subdivision
+    pieces: auto
     sample_dt: 0.05
     # alpha of eq. stt_opt_actuator_constraints: "paper" = g_up + g_low (as derived),
     # "conservative" = g_low (see README "Ambiguities").
     alpha_mode: paper
+    # Time limit of each IPOPT solve (s); the paper scenario solves in well under 1 s.
+    timeout_s: 120
     ipopt:
       max_iter: 3000
       tol: 1.0e-8
   das:
-    # Das et al.'s public examples use monomial bounds of degree 3 to 5 and sample
-    # steps of 0.25 to 0.6 s; degree 5 at 0.5 s solves in about 10 ms here (degree 7 at
-    # 0.25 s in about 0.6 s, at 0.1 s in about 25 s).
+    # Das et al.'s final box-tube scripts all use monomial bounds of degree 5; their
+    # omnidirectional-robot script samples every 0.35 s and 0.6 s with full widths
+    # 0.42 to 0.45 m (that variant: obstacle_test: diagonal, time_basis: seconds, see
+    # config/populations/paper.yaml). Degree 5 at 0.5 s solves in about 10 ms here
+    # (degree 7 at 0.25 s in about 0.6 s, at 0.1 s in about 25 s).
     degree: 5
     sample_dt: 0.5
     # Full widths gamma_U - gamma_L (strict bounds, as the authors write them):

@@ -12,7 +12,7 @@ Two layers, both run before any job starts:
 The schema is the one source of defaults. The registry completes it: the names allowed
 in ``methods`` (and ``sweep.methods``) are the registered ones, and a registered method
 that brings its own section schema gets ``synthesis.<name>``. Nothing here imports a
-solver (docs/design.md section 10).
+solver (docs/design.md section 12).
 
 Every message starts with the dotted key that is wrong (``controller.K[0]: ...``).
 """
@@ -41,15 +41,11 @@ def _schema_text() -> str:
     return resources.files("stt").joinpath("schemas/config.schema.yaml").read_text()
 
 
-def _schema_file() -> dict:
-    return yaml.safe_load(_schema_text())
-
-
 def schema() -> dict:
     """The config schema, completed by the method registry (the module docstring)."""
     from . import methods
 
-    doc = _schema_file()
+    doc = copy.deepcopy(_parsed_schema())
     names = list(methods.names())
     doc["properties"]["methods"]["items"]["enum"] = names
     doc["properties"]["sweep"]["properties"]["methods"]["items"]["enum"] = names
@@ -70,6 +66,12 @@ def defaults(key: str) -> dict:
     root = schema()
     _Validator({**node, "definitions": root["definitions"]}).validate(instance)
     return instance
+
+
+@functools.lru_cache(maxsize=1)
+def _parsed_schema() -> dict:
+    # Parsed once per process: a population validates a thousand configs at start-up.
+    return yaml.safe_load(_schema_text())
 
 
 def key_path(parts) -> str:

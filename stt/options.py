@@ -4,12 +4,13 @@ Each is a frozen, keyword-only dataclass validated on construction; ``from_secti
 reads a validated config section (``synthesis.<method>``), whose defaults come from the
 schema alone (``stt/schemas/config.schema.yaml``). Keeping them here, apart from the
 solvers, lets the config layer check a config without importing CasADi or Z3
-(docs/design.md section 10).
+(docs/design.md section 12).
 
 * :class:`ProposedOptions` -- eq. ``stts_opt``: degree ``d``, ``w_min`` (eq.
   ``stt_opt_tube_width_constr``), ``delta`` (eq. ``stt_opt_ic``), ``k`` and ``d_safe``
-  (eq. ``stt_obs_constr``), the obstacle sample step, ``alpha_mode`` (eq.
-  ``stt_opt_actuator_constraints``) and IPOPT's settings.
+  (eq. ``stt_obs_constr``), the obstacle avoidance form (``subdivision`` on Bernstein
+  ``pieces``, or ``sampled`` at the sample step), ``alpha_mode`` (eq.
+  ``stt_opt_actuator_constraints``), the IPOPT time limit and IPOPT's settings.
 * :class:`DasOptions` -- the Das et al. baseline (docs/design.md section 3): monomial
   degree, sample step, full-width bounds ``eta_min < gamma_U - gamma_L < eta_max``,
   Z3's seed and timeout.
@@ -21,10 +22,14 @@ import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-__all__ = ["ProposedOptions", "DasOptions", "ALPHA_MODES"]
+__all__ = ["ProposedOptions", "DasOptions", "ALPHA_MODES", "OBSTACLE_TESTS", "TIME_BASES"]
 
 #: Readings of ``alpha`` in eq. ``stt_opt_actuator_constraints`` (:meth:`stt.task.SystemBounds.alpha`).
 ALPHA_MODES = ("paper", "conservative")
+#: The baseline's obstacle clause: the whole box disjoint, or the authors' box diagonal.
+OBSTACLE_TESTS = ("box", "diagonal")
+#: The baseline's monomial time basis: ``t / t_c``, or the authors' raw seconds.
+TIME_BASES = ("normalized", "seconds")
 
 
 def _is_int(value) -> bool:
@@ -55,6 +60,9 @@ class ProposedOptions:
     d_safe: float
     sample_dt: float
     alpha_mode: str
+    avoidance: str
+    pieces: int | str
+    timeout_s: float
     max_iter: int
     tol: float
     feasibility_tol: float = 1e-6  # not a config key: the tolerance the result is checked with
@@ -63,7 +71,7 @@ class ProposedOptions:
         where = "synthesis.proposed"
         if not (_is_int(self.degree) and self.degree >= 1):
             raise ValueError(f"{where}.degree: must be an integer >= 1, got {self.degree!r}")
-        for name in ("w_min", "delta", "k", "sample_dt", "tol"):
+        for name in ("w_min", "delta", "k", "sample_dt", "tol", "timeout_s"):
             v = getattr(self, name)
             if not (_is_number(v) and v > 0):
                 raise ValueError(f"{where}.{name}: must be a positive number, got {v!r}")
@@ -71,6 +79,10 @@ class ProposedOptions:
             raise ValueError(f"{where}.d_safe: must be a number >= 0, got {self.d_safe!r}")
         if self.alpha_mode not in ALPHA_MODES:
             raise ValueError(f"{where}.alpha_mode: expected 'paper' or 'conservative', got {self.alpha_mode!r}")
+        if self.avoidance not in ("subdivision", "sampled"):
+            raise ValueError(f"{where}.avoidance: expected 'subdivision' or 'sampled', got {self.avoidance!r}")
+        if self.pieces != "auto" and not (_is_int(self.pieces) and self.pieces >= 1):
+            raise ValueError(f"{where}.pieces: expected 'auto' or an integer >= 1, got {self.pieces!r}")
         if not (_is_int(self.max_iter) and self.max_iter >= 1):
             raise ValueError(f"{where}.max_iter: must be an integer >= 1, got {self.max_iter!r}")
 
@@ -78,9 +90,10 @@ class ProposedOptions:
     def from_section(cls, section: Mapping[str, Any]) -> "ProposedOptions":
         """From a validated ``synthesis.proposed`` section (with its ``ipopt`` sub-section)."""
         where = "synthesis.proposed"
-        s = dict(_section(section, where, ("degree", "w_min", "delta", "k", "d_safe", "sample_dt", "alpha_mode", "ipopt")))
+        names = ("degree", "w_min", "delta", "k", "d_safe", "sample_dt", "alpha_mode", "avoidance", "pieces", "timeout_s")
+        s = dict(_section(section, where, (*names, "ipopt")))
         ipopt = _section(s.pop("ipopt"), f"{where}.ipopt", ("max_iter", "tol"))
-        unknown = sorted(set(s) - {"degree", "w_min", "delta", "k", "d_safe", "sample_dt", "alpha_mode"})
+        unknown = sorted(set(s) - set(names))
         if unknown:
             raise ValueError(f"{where}.{unknown[0]}: unknown option")
         return cls(**s, max_iter=ipopt["max_iter"], tol=ipopt["tol"])
@@ -100,6 +113,10 @@ class DasOptions:
     eta_max: float
     seed: int
     timeout_s: float
+    # No schema defaults for these two (absent = box, normalized), so that a validated
+    # config, and with it every rule's params, stays as it was without them.
+    obstacle_test: str = "box"
+    time_basis: str = "normalized"
 
     def __post_init__(self):
         where = "synthesis.das"
@@ -115,6 +132,10 @@ class DasOptions:
             raise ValueError(f"{where}.seed: must be an integer in [0, 2**32), got {self.seed!r}")
         if not (_is_number(self.timeout_s) and self.timeout_s > 0):
             raise ValueError(f"{where}.timeout_s: must be a positive number of seconds, got {self.timeout_s!r}")
+        if self.obstacle_test not in OBSTACLE_TESTS:
+            raise ValueError(f"{where}.obstacle_test: must be one of {', '.join(OBSTACLE_TESTS)}, got {self.obstacle_test!r}")
+        if self.time_basis not in TIME_BASES:
+            raise ValueError(f"{where}.time_basis: must be one of {', '.join(TIME_BASES)}, got {self.time_basis!r}")
 
     @property
     def timeout_ms(self) -> int:
@@ -126,4 +147,5 @@ class DasOptions:
         """From a validated ``synthesis.das`` section."""
         names = ("degree", "sample_dt", "eta_min", "eta_max", "seed", "timeout_s")
         s = _section(section, "synthesis.das", names)
-        return cls(**{name: s[name] for name in names})
+        variant = {name: s[name] for name in ("obstacle_test", "time_basis") if name in s}
+        return cls(**{name: s[name] for name in names}, **variant)

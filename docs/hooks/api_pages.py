@@ -22,10 +22,11 @@ PACKAGE = Path(__file__).resolve().parents[2] / "stt"
 MODULES = {
     "API": ["api", "scenario", "methods"],
     "Problem": ["task", "config", "options", "overrides", "bernstein", "tube"],
-    "Synthesis": ["synthesis", "baseline", "certificate", "separation", "recovery"],
+    "Synthesis": ["synthesis", "synthesis_parts", "avoidance", "baseline", "certificate", "separation", "recovery"],
     "Simulation": ["systems", "disturbance", "control", "simulator", "records", "robustness", "replay"],
     "Logs": ["mcaplog", "mcapread", "foxglove", "effort", "compare"],
     "Results": ["plotting", "report", "reproduction", "latex", "sweep"],
+    "Populations": ["population", "population_study", "population_claims", "population_plots"],
     "Plumbing": ["cli", "jobs", "inputs", "atomic", "jsonsafe", "errors"],
 }
 
