@@ -1,0 +1,263 @@
+"""Stage bounds and feasibility conditions of the N-th order PPC, as constraints on the tube.
+
+For the saturated cascade of :mod:`stt.backstepping` (NumPy only).  Code to paper, per
+output axis, with ``p_{N+1} = 0`` and ``a_0 = cdot_max``:
+
+==========================  ==================================================================
+``varphi[i]``               eq. ``bound``: ``varphi_i = f_i + g_i p_{i+1} + d_i + a_{i-1}``
+                            (``varphi_N`` has ``p_{N+1} = 0``)
+``zdot[i]``                 eq. ``uncertainty_bound``: ``|z_i'| <= varphi_i + g_i u_bar_i``
+``a[i]``                    eq. ``control_rate_bounds_c``: ``|u_i'| <= a_i =
+                            (zdot_i / inf phi_i + sup |phi_i'| / phi_i) sup |psi_i|``
+``rhs[i]``, ``margin[i]``   eqs. ``control_authority_stage1`` / ``control_authority_stagei``:
+                            ``varphi_i <= alpha_i u_bar_i + inf phi_i'``
+:class:`StageRows`          the same conditions as linear rows on the tube's rate bounds
+                            (``cdot_max``, ``wdot_min``, ``sup |wdot|``, ``inf w``)
+==========================  ==================================================================
+
+``alpha_i`` is ``g_up_i + g_low_i`` (``paper``) or ``g_low_i`` (``conservative``), the two
+readings of docs/design.md section 2 applied to every stage.  With ``N = 1`` the only row
+is today's ``cdot_max - wdot_min <= alpha u_max - beta`` with ``beta = f_up + d_up``
+(:meth:`stt.task.SystemBounds.beta` with ``p2 = 0``).  docs/design.md section "N-th order
+systems: readings" gives each reading of the derivation with its reason.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from .backstepping import BacksteppingController, slope_bound
+from .bernstein import derivative
+
+__all__ = ["StageLimits", "StageReport", "StageRows", "TubeRates", "limits_from_section", "stage_report", "stage_rows", "tube_rates"]
+
+_ALPHA_MODES = ("paper", "conservative")
+
+
+def _vector(values, name: str, m: int, *, lower: float = 0.0, strict: bool = False) -> np.ndarray:
+    vec = np.broadcast_to(np.asarray(values, dtype=float), (m,)).copy() if np.ndim(values) == 0 else np.asarray(values, dtype=float)
+    if vec.shape != (m,):
+        raise ValueError(f"{name}: expected {m} values (one per output axis), got shape {vec.shape}")
+    if not np.all(np.isfinite(vec)) or np.any(vec < lower) or (strict and np.any(vec <= lower)):
+        raise ValueError(f"{name}: values must be finite and {'>' if strict else '>='} {lower}, got {vec.tolist()}")
+    return vec
+
+
+@dataclass(frozen=True)
+class StageLimits:
+    """The bounds of Assumptions 1-2 for stage ``i``: ``|f_i| <= f_up``,
+    ``g_low <= lambda_min(G_i)``, ``|G_i| <= g_up``, ``|d_i| <= d_up``; and ``e_bar``, the
+    bound on ``|e_i|`` over which ``sup |psi_i|`` is taken (unused for the last stage,
+    whose ``psi`` enters no bound)."""
+
+    f_up: tuple[float, ...]
+    g_up: tuple[float, ...]
+    g_low: tuple[float, ...]
+    d_up: tuple[float, ...]
+    e_bar: tuple[float, ...]
+    where: str = "system.stages[0]"
+
+    def __post_init__(self):
+        m = np.size(self.f_up)
+        for name in ("f_up", "g_up", "d_up"):
+            object.__setattr__(self, name, tuple(_vector(getattr(self, name), f"{self.where}.{name}", m)))
+        object.__setattr__(self, "g_low", tuple(_vector(self.g_low, f"{self.where}.g_low", m, strict=True)))
+        e_bar = _vector(self.e_bar, f"{self.where}.e_bar", m)
+        if np.any(e_bar >= 1.0):
+            raise ValueError(f"{self.where}.e_bar: must be < 1, got {e_bar.tolist()}")
+        object.__setattr__(self, "e_bar", tuple(e_bar))
+        if any(lo > hi for lo, hi in zip(self.g_low, self.g_up)):
+            raise ValueError(f"{self.where}.g_low: must not exceed {self.where}.g_up")
+
+    def alpha(self, mode: str) -> np.ndarray:
+        if mode == "paper":
+            return np.array(self.g_up) + np.array(self.g_low)
+        if mode == "conservative":
+            return np.array(self.g_low)
+        raise ValueError(f"alpha_mode: expected one of {', '.join(_ALPHA_MODES)}, got {mode!r}")
+
+
+@dataclass(frozen=True)
+class TubeRates:
+    """What the stage bounds need of the tube, per axis: ``cdot_max >= sup |c'|``,
+    ``wdot_min <= inf w'``, ``wdot_abs >= sup |w'|`` and ``w_low <= inf w`` (``> 0``)."""
+
+    cdot_max: np.ndarray
+    wdot_min: np.ndarray
+    wdot_abs: np.ndarray
+    w_low: np.ndarray
+
+    def __post_init__(self):
+        m = np.size(self.cdot_max)
+        for name in ("cdot_max", "wdot_min", "wdot_abs", "w_low"):
+            vec = np.asarray(getattr(self, name), dtype=float).reshape(-1)
+            if vec.shape != (m,) or not np.all(np.isfinite(vec)):
+                raise ValueError(f"tube rates: {name} must hold {m} finite values, got {vec.tolist()}")
+            object.__setattr__(self, name, vec)
+        if np.any(self.w_low <= 0):
+            raise ValueError(f"tube rates: the half-width must stay positive, inf w >= {self.w_low.tolist()}")
+
+    @property
+    def relative_width_rate(self) -> np.ndarray:
+        """A bound on ``sup |w'| / w``: ``sup |w'| / inf w``."""
+        return self.wdot_abs / self.w_low
+
+
+def tube_rates(tube) -> TubeRates:
+    """:class:`TubeRates` from a tube's Bernstein control points (anything with
+    ``bernstein_form()`` and ``t_c``): the convex hull bounds each quantity for all ``t``."""
+    C, W = (np.asarray(a, dtype=float) for a in tube.bernstein_form())
+    dC, dW = derivative(C) / tube.t_c, derivative(W) / tube.t_c
+    return TubeRates(cdot_max=np.abs(dC).max(axis=-1), wdot_min=dW.min(axis=-1), wdot_abs=np.abs(dW).max(axis=-1),
+                     w_low=W.min(axis=-1))
+
+
+@dataclass(frozen=True)
+class StageReport:
+    """Stage bounds and conditions, each ``(N, m)``; row ``i`` is stage ``i + 1``."""
+
+    varphi: np.ndarray
+    zdot: np.ndarray
+    a: np.ndarray
+    rhs: np.ndarray
+
+    @property
+    def margin(self) -> np.ndarray:
+        """``rhs - varphi``: the condition holds where it is ``>= 0``."""
+        return self.rhs - self.varphi
+
+    @property
+    def holds(self) -> bool:
+        return bool(np.all(self.margin >= 0))
+
+
+def _check(controller: BacksteppingController, limits: Sequence[StageLimits], alpha_mode: str) -> None:
+    if not controller.saturated:
+        raise ValueError("the stage bounds are those of the saturated law (eq. control_scheme): "
+                         "build the controller with saturated=True")
+    if len(limits) != controller.order:
+        raise ValueError(f"system.stages: {controller.order} controller stages but {len(limits)} stages of bounds")
+    for lim in limits:
+        if len(lim.f_up) != controller.m:
+            raise ValueError(f"{lim.where}: expected {controller.m} axes, got {len(lim.f_up)}")
+    if alpha_mode not in _ALPHA_MODES:
+        raise ValueError(f"alpha_mode: expected one of {', '.join(_ALPHA_MODES)}, got {alpha_mode!r}")
+
+
+def _stage_terms(controller: BacksteppingController, limits: Sequence[StageLimits], i: int):
+    """Stage ``i`` (0-based): ``F_i = f + g_up p_{i+1} + d`` (``varphi_i - a_{i-1}``), ``alpha``-free
+    pieces: ``g_up u_bar``, ``inf phi`` and ``sup |phi'| / phi`` for ``i >= 1``, ``sup |psi|``."""
+    lim = limits[i]
+    p_next = controller.funnels[i].upper() if i + 1 < controller.order else np.zeros(controller.m)
+    F = np.array(lim.f_up) + np.array(lim.g_up) * p_next + np.array(lim.d_up)
+    drive = np.array(lim.g_up) * np.array(controller.u_bar[i])
+    psi = slope_bound(np.array(lim.e_bar), controller.K[i], controller.u_bar[i], saturated=True)
+    return F, drive, psi
+
+
+def stage_report(controller: BacksteppingController, limits: Sequence[StageLimits], rates: TubeRates, *,
+                 alpha_mode: str = "paper") -> StageReport:
+    """Evaluate eqs. ``bound``, ``uncertainty_bound``, ``control_rate_bounds_c`` and the
+    conditions ``control_authority_stage1/stagei`` for one tube (its :class:`TubeRates`)."""
+    _check(controller, limits, alpha_mode)
+    N, m = controller.order, controller.m
+    varphi, zdot, a, rhs = (np.zeros((N, m)) for _ in range(4))
+    a_prev = rates.cdot_max
+    for i in range(N):
+        F, drive, psi = _stage_terms(controller, limits, i)
+        varphi[i] = F + a_prev
+        zdot[i] = varphi[i] + drive
+        if i == 0:
+            low, rel, rate_min = rates.w_low, rates.relative_width_rate, rates.wdot_min
+        else:
+            f = controller.funnels[i - 1]
+            low, rel, rate_min = f.lower(), f.relative_rate_max(), f.rate_min()
+        a[i] = (zdot[i] / low + rel) * psi
+        rhs[i] = limits[i].alpha(alpha_mode) * np.array(controller.u_bar[i]) + rate_min
+        a_prev = a[i]
+    return StageReport(varphi=varphi, zdot=zdot, a=a, rhs=rhs)
+
+
+@dataclass(frozen=True)
+class StageRows:
+    """The conditions as rows linear in the tube's rate bounds, per axis ``j``:
+
+    * stage 1: ``cdot_max - wdot_min <= alpha_1 u_bar_1 - beta_1`` (``beta_1 = F_1``), the
+      paper's eq. ``stt_opt_actuator_constraints``;
+    * stages ``2..N``: every later condition is ``a_1 <= a1_cap`` (``a_{i-1}`` is affine in
+      ``a_1`` with a positive slope), and ``a_1 <= psi_1 (F_1 + g_1 u_bar_1 + cdot_max +
+      sup|w'|) / inf w`` turns it into
+      ``psi_1 cdot_max + psi_1 wdot_abs - a1_cap w_low <= -psi_1 (F_1 + g_1 u_bar_1)``.
+
+    A synthesis imposes them with ``cdot_max``, ``wdot_abs`` bounding the control points
+    of ``|c'|``, ``|w'|`` from above and ``w_low`` (or the constant ``w_min``) bounding
+    those of ``w`` from below.  ``a1_cap`` is ``+inf`` for ``N = 1`` (no row).
+    """
+
+    stage1_rhs: np.ndarray
+    psi1: np.ndarray
+    a1_cap: np.ndarray
+    later_rhs: np.ndarray
+
+    @property
+    def has_later(self) -> bool:
+        return bool(np.all(np.isfinite(self.a1_cap)))
+
+    def margins(self, rates: TubeRates) -> np.ndarray:
+        """``(rows, m)`` slack of each row for a tube (``>= 0`` where it holds)."""
+        out = [self.stage1_rhs - (rates.cdot_max - rates.wdot_min)]
+        if self.has_later:
+            out.append(self.later_rhs - (self.psi1 * (rates.cdot_max + rates.wdot_abs) - self.a1_cap * rates.w_low))
+        return np.array(out)
+
+
+def stage_rows(controller: BacksteppingController, limits: Sequence[StageLimits], *, alpha_mode: str = "paper") -> StageRows:
+    """The tube-side form of the conditions; raises ``ValueError`` naming the stage when the
+    funnel parameters leave no room (``a1_cap <= 0``: no tube can satisfy stage ``i``)."""
+    _check(controller, limits, alpha_mode)
+    N, m = controller.order, controller.m
+    F1, drive1, psi1 = _stage_terms(controller, limits, 0)
+    stage1_rhs = limits[0].alpha(alpha_mode) * np.array(controller.u_bar[0]) - F1
+    cap = np.full(m, np.inf)
+    lam, kap = np.ones(m), np.zeros(m)  # a_{i-1} = lam a_1 + kap
+    for i in range(1, N):
+        F, drive, psi = _stage_terms(controller, limits, i)
+        f = controller.funnels[i - 1]
+        room = limits[i].alpha(alpha_mode) * np.array(controller.u_bar[i]) + f.rate_min() - F - kap
+        stage_cap = room / lam
+        if np.any(stage_cap <= 0):
+            axis = int(np.argmax(stage_cap <= 0))
+            raise ValueError(
+                f"controller.stages[{i}]: stage {i + 1} is infeasible for every tube on axis {axis}: "
+                f"alpha u_max + mu (q - p) - (f_up + g_up p_next + d_up) - (the later stages' share) = "
+                f"{float(room[axis]):.6g} leaves no room for the rate of the virtual control u_{i}")
+        cap = np.minimum(cap, stage_cap)
+        lam, kap = lam * psi / f.lower(), psi * ((F + kap + drive) / f.lower() + f.relative_rate_max())
+    later_rhs = -psi1 * (F1 + drive1) if N > 1 else np.full(m, -np.inf)
+    return StageRows(stage1_rhs=stage1_rhs, psi1=psi1 if N > 1 else np.zeros(m), a1_cap=cap, later_rhs=later_rhs)
+
+
+def limits_from_section(section, m: int, *, where: str = "system") -> tuple[StageLimits, ...]:
+    """Stage bounds from a ``system`` mapping with ``stages``, a list of ``N`` entries
+    ``{f_up, g_up, g_low, d_up, e_bar}`` (scalars apply to every axis)."""
+    stages = section.get("stages") if isinstance(section, dict) else None
+    if not isinstance(stages, list) or not stages:
+        raise ValueError(f"{where}.stages: expected a non-empty list of stages")
+    out = []
+    for i, entry in enumerate(stages):
+        at = f"{where}.stages[{i}]"
+        if not isinstance(entry, dict):
+            raise ValueError(f"{at}: expected a mapping, got {type(entry).__name__}")
+        keys = ("f_up", "g_up", "g_low", "d_up", "e_bar")
+        unknown = sorted(set(entry) - set(keys))
+        if unknown:
+            raise ValueError(f"{at}.{unknown[0]}: unknown key (allowed: {', '.join(sorted(keys))})")
+        missing = [k for k in keys if k not in entry]
+        if missing:
+            raise ValueError(f"{at}.{missing[0]}: required field is missing")
+        vals = {k: tuple(_vector(entry[k], f"{at}.{k}", m)) for k in keys}
+        out.append(StageLimits(**vals, where=at))
+    return tuple(out)
