@@ -206,6 +206,19 @@ class StageRows:
     def has_later(self) -> bool:
         return bool(np.all(np.isfinite(self.a1_cap)))
 
+    def expressions(self, cdot_max, wdot_min, wdot_abs, w_low) -> list[tuple[str, int, object, float]]:
+        """The rows as ``(name, axis, g, upper)`` with ``g <= upper``, built from per-axis
+        entries of the four arguments with ``+``, ``-`` and ``*`` by floats only, so that a
+        synthesis can pass its own symbols (CasADi ``SX`` entries, say) and add the rows
+        to its NLP; this module imports no solver."""
+        out = []
+        for j in range(self.stage1_rhs.size):
+            out.append(("actuator", j, cdot_max[j] - wdot_min[j], float(self.stage1_rhs[j])))
+            if self.has_later:
+                g = float(self.psi1[j]) * (cdot_max[j] + wdot_abs[j]) - float(self.a1_cap[j]) * w_low[j]
+                out.append(("actuator_later_stages", j, g, float(self.later_rhs[j])))
+        return out
+
     def margins(self, rates: TubeRates) -> np.ndarray:
         """``(rows, m)`` slack of each row for a tube (``>= 0`` where it holds)."""
         out = [self.stage1_rhs - (rates.cdot_max - rates.wdot_min)]

@@ -205,6 +205,24 @@ def test_rows_and_report_agree_on_random_instances():
     assert checked > 100 and agree == checked
 
 
+def test_rows_as_expressions_of_a_synthesis_symbols():
+    """The rows built from CasADi symbols (what the NLP would add) evaluate to the margins."""
+    import casadi as ca
+
+    f = StageFunnel((0.5, 0.5), (0.1, 0.1), (1.0, 1.0))
+    ctrl = BacksteppingController(((1.5, 1.5), (2.0, 2.0)), ((1.0, 1.0), (10.0, 10.0)), (f,), saturated=True)
+    rows = stage_rows(ctrl, _limits(2, d=(0.05, 0.0)))
+    sym = [ca.SX.sym(name, 2) for name in ("cdot_max", "wdot_min", "wdot_abs", "w_low")]
+    exprs = rows.expressions(*sym)
+    assert [(name, j) for name, j, _, _ in exprs] == [("actuator", 0), ("actuator_later_stages", 0),
+                                                       ("actuator", 1), ("actuator_later_stages", 1)]
+    rates = TubeRates(np.array([0.4, 0.2]), np.array([-0.01, 0.0]), np.array([0.02, 0.0]), np.array([0.3, 0.25]))
+    fn = ca.Function("rows", sym, [ca.vertcat(*[g for _, _, g, _ in exprs])])
+    g = np.array(fn(rates.cdot_max, rates.wdot_min, rates.wdot_abs, rates.w_low)).ravel()
+    upper = np.array([ub for _, _, _, ub in exprs])
+    np.testing.assert_allclose((upper - g).reshape(2, 2).T, rows.margins(rates), atol=1e-12)
+
+
 def test_rows_refuse_a_funnel_that_leaves_no_room():
     f = StageFunnel((0.5,), (0.05,), (50.0,))
     ctrl = BacksteppingController(((1.0,), (2.0,)), ((1.0,), (3.0,)), (f,), saturated=True)
