@@ -253,25 +253,39 @@ class BacksteppingController:
         Raises :class:`FunnelExit` at the first stage whose ``|e| >= 1`` (the later stages'
         errors depend on it and are not defined).
         """
+        out, exit_stage = self.evaluate(t, x, center, width)
+        if np.any(exit_stage):
+            stage = int(exit_stage[exit_stage > 0].min())
+            e = out.e[..., stage - 1, :]
+            bad = ~(np.abs(e) < 1.0)
+            ei = e[bad].ravel()[0]
+            axis = int(np.argwhere(bad)[0][-1])
+            raise FunnelExit(stage, axis, float(ei) if math.isfinite(ei) else 1e6)
+        return out
+
+    def evaluate(self, t, x, center, width) -> tuple[StageOutput, np.ndarray]:
+        """:meth:`command` for a batch of runs, without raising: ``exit_stage`` (shape
+        ``x.shape[:-2]``) is 0 where every stage is inside its funnel, else the first stage
+        (1-based) whose ``|e| >= 1``; from that stage on, a run's ``e`` holds the error where
+        it was computed and its ``v`` the law at ``e = 0`` (never a NaN from the law)."""
         x = np.asarray(x, dtype=float)
         N, m = self.order, self.m
         if x.shape[-2:] != (N, m):
             raise ValueError(f"state: expected shape (..., {N}, {m}), got {x.shape}")
         z, e, v = np.empty_like(x), np.empty_like(x), np.empty_like(x)
+        exit_stage = np.zeros(x.shape[:-2], dtype=int)
         reference = np.asarray(center, dtype=float)
         for i in range(N):
             phi = np.asarray(width, dtype=float) if i == 0 else self.funnels[i - 1].value(t)
             z[..., i, :] = x[..., i, :] - reference
             with np.errstate(divide="ignore", invalid="ignore"):
                 e[..., i, :] = z[..., i, :] / phi
-            bad = ~(np.abs(e[..., i, :]) < 1.0)
-            if np.any(bad):
-                ei = e[..., i, :][bad].ravel()[0]
-                axis = int(np.argwhere(bad)[0][-1])
-                raise FunnelExit(i + 1, axis, float(ei) if math.isfinite(ei) else 1e6)
-            v[..., i, :] = stage_law(e[..., i, :], self.K[i], self.u_bar[i], saturated=self.saturated)
+            outside = ~(np.abs(e[..., i, :]) < 1.0).all(axis=-1)
+            exit_stage = np.where((exit_stage == 0) & outside, i + 1, exit_stage)
+            gone = (exit_stage > 0)[..., None]
+            v[..., i, :] = stage_law(np.where(gone, 0.0, e[..., i, :]), self.K[i], self.u_bar[i], saturated=self.saturated)
             reference = v[..., i, :]
-        return StageOutput(z=z, e=e, v=v)
+        return StageOutput(z=z, e=e, v=v), exit_stage
 
 
 def _stage_entry(entry: Any, where: str, m: int) -> Mapping[str, Any]:

@@ -144,6 +144,16 @@ def test_batched_states():
         np.testing.assert_array_equal(ctrl.command(0.5, x[r], np.zeros(2), np.full(2, 0.4)).u, out.u[r])
 
 
+def test_batch_evaluation_marks_the_first_stage_that_left():
+    f = StageFunnel((0.5,), (0.1,), (1.0,))
+    ctrl = BacksteppingController(K=((1.0,), (2.0,)), u_bar=((1.0,), (3.0,)), funnels=(f,), saturated=True)
+    x = np.array([[[0.0], [0.0]], [[0.5], [0.0]], [[0.0], [0.7]], [[0.1], [-0.1]]])
+    out, exit_stage = ctrl.evaluate(0.0, x, np.zeros(1), np.array([0.4]))
+    assert exit_stage.tolist() == [0, 1, 2, 0]
+    assert np.all(np.isfinite(out.v))
+    np.testing.assert_array_equal(out.u[[0, 3]], ctrl.command(0.0, x[[0, 3]], np.zeros(1), np.array([0.4])).u)
+
+
 def test_controller_from_section_names_the_key():
     good = {"stages": [{"K": 1.5, "u_max": 1.0}, {"K": [2.0, 2.0], "u_max": 4.0, "p": 0.5, "q": 0.1, "mu": 1.0}]}
     ctrl = controller_from_section(good, 2, saturated=True)
