@@ -1,0 +1,77 @@
+"""Tests for stt.cascade_models: the omnidirectional robot with acceleration inputs (N = 2).
+
+The closed loop runs in a small RK4 loop local to this file (a test harness for the
+model and the cascade, not a simulator of the package).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from stt.backstepping import BacksteppingController, StageFunnel
+from stt.cascade_models import OmnidirectionalAcceleration
+from stt.stage_bounds import StageLimits, stage_report, tube_rates
+from stt.tube import BernsteinTube
+
+
+def test_derivative_is_the_lower_triangular_form():
+    model = OmnidirectionalAcceleration(u3=0.2)
+    x = np.array([[1.0, 2.0, 0.3, 0.4, -0.5]])
+    u = np.array([[0.7, -0.2]])
+    d = np.array([[0.01, 0.02, 0.03, 0.04]])
+    dx = model.derivative(x, u, d)[0]
+    R = np.array([[math.cos(0.3), -math.sin(0.3)], [math.sin(0.3), math.cos(0.3)]])
+    np.testing.assert_allclose(dx[:2], x[0, 3:] + d[0, :2])
+    np.testing.assert_allclose(dx[3:], R @ u[0] + d[0, 2:])
+    assert dx[2] == 0.2
+    np.testing.assert_array_equal(model.stages(x)[0], [[1.0, 2.0], [0.4, -0.5]])
+    np.testing.assert_array_equal(model.output(x)[0], [1.0, 2.0])
+
+
+@pytest.mark.parametrize("u3, x3, expected", [(0.0, 0.0, 1.0), (0.1, 0.0, math.cos(0.75)), (-0.1, 0.2, math.cos(0.55)),
+                                              (0.5, 0.0, -1.0)])
+def test_stage_bounds_follow_the_heading(u3, x3, expected):
+    first, second = OmnidirectionalAcceleration(u3=u3).stage_bounds(x0=[0, 0, x3, 0, 0], t_c=7.5)
+    assert first.g_low == (1.0, 1.0) and first.g_up == (1.0, 1.0)
+    assert second.g_low == pytest.approx((expected, expected)) and second.g_up == (1.0, 1.0)
+
+
+def _closed_loop(model, ctrl, tube, x0, *, dt, disturbance):
+    x = np.array([x0], dtype=float)
+    max_e, max_u = np.zeros(ctrl.order), 0.0
+    for k in range(int(round(tube.t_c / dt))):
+        t = k * dt
+        out = ctrl.command(t, model.stages(x), tube.center(t), tube.width(t))
+        max_e = np.maximum(max_e, np.abs(out.e[0]).max(axis=-1))
+        u = out.u
+        max_u = max(max_u, float(np.abs(u).max()))
+
+        def f(s, xs, u=u):
+            return model.derivative(xs, u, disturbance(s)[None, :])
+
+        k1 = f(t, x)
+        k2 = f(t + dt / 2, x + dt / 2 * k1)
+        k3 = f(t + dt / 2, x + dt / 2 * k2)
+        k4 = f(t + dt, x + dt * k3)
+        x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return max_e, max_u
+
+
+def test_turning_robot_tracks_a_tube_with_accelerations_when_the_conditions_hold():
+    C = np.array([[0.0, 0.5, 1.0, 1.5], [0.0, 0.2, 0.6, 1.0]])
+    tube = BernsteinTube(C, np.full_like(C, 0.3), 10.0)
+    model = OmnidirectionalAcceleration(u3=0.05)
+    x0 = [0.05, -0.05, 0.0, 0.0, 0.0]
+    b1, b2 = model.stage_bounds(x0=x0, t_c=tube.t_c)
+    limits = (StageLimits(b1.f_up, b1.g_up, b1.g_low, (0.0, 0.0), (0.9, 0.9)),
+              StageLimits(b2.f_up, b2.g_up, b2.g_low, (0.1, 0.1), (0.9, 0.9)))
+    f = StageFunnel((0.5, 0.5), (0.2, 0.2), (1.0, 1.0))
+    ctrl = BacksteppingController(((1.0, 1.0), (2.0, 2.0)), ((1.0, 1.0), (10.0, 10.0)), (f,), saturated=True)
+    assert stage_report(ctrl, limits, tube_rates(tube), alpha_mode="conservative").holds
+    dist = lambda t: np.array([0.0, 0.0, 0.1 * math.sin(1.1 * t), 0.1 * math.cos(0.6 * t)])  # noqa: E731
+    max_e, max_u = _closed_loop(model, ctrl, tube, x0, dt=2e-3, disturbance=dist)
+    assert np.all(max_e < 0.9), max_e
+    assert max_u < 10.0
