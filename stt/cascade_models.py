@@ -14,8 +14,8 @@ Assumptions 1-2 for every stage).
   ``R2(x3)`` is ``cos(x3) I``: ``g_low,2 = min cos x3`` over the run's heading range,
   ``g_up,2 = 1``.
 
-The disturbance ``d`` given to :meth:`derivative` has one row per stage, ``(R, N m)``
-(``d_1`` then ``d_2``).
+The disturbance ``d`` given to :meth:`derivative` is ``(R, N m)`` (``d_1`` then ``d_2``),
+or ``(R, m)``: ``d_1`` alone, on the output, where the first-order models take theirs.
 """
 
 from __future__ import annotations
@@ -67,7 +67,13 @@ class OmnidirectionalAcceleration:
         return np.stack([x[..., 0:2], x[..., 3:5]], axis=-2)
 
     def derivative(self, x, u, d):
-        """``xdot`` for ``x`` (R, 5), accelerations ``u`` (R, 2), ``d`` (R, 4): ``(d_1, d_2)``."""
+        """``xdot`` for ``x`` (R, 5), accelerations ``u`` (R, 2), ``d`` (R, 4): ``(d_1, d_2)``,
+        or (R, 2): ``d_1`` with ``d_2 = 0``."""
+        d = np.asarray(d, dtype=float)
+        if d.shape[-1] == 2:
+            d = np.concatenate([d, np.zeros_like(d)], axis=-1)
+        elif d.shape[-1] != 4:
+            raise ValueError(f"disturbance: expected (R, 2) or (R, 4), got {d.shape}")
         c, s = np.cos(x[:, 2]), np.sin(x[:, 2])
         out = np.empty_like(x)
         out[:, 0] = x[:, 3] + d[:, 0]

@@ -29,6 +29,11 @@ def test_derivative_is_the_lower_triangular_form():
     assert dx[2] == 0.2
     np.testing.assert_array_equal(model.stages(x)[0], [[1.0, 2.0], [0.4, -0.5]])
     np.testing.assert_array_equal(model.output(x)[0], [1.0, 2.0])
+    on_output = model.derivative(x, u, d[:, :2])[0]
+    np.testing.assert_allclose(on_output[:2], dx[:2])
+    np.testing.assert_allclose(on_output[3:], R @ u[0])
+    with pytest.raises(ValueError, match="disturbance"):
+        model.derivative(x, u, d[:, :3])
 
 
 @pytest.mark.parametrize("u3, x3, expected", [(0.0, 0.0, 1.0), (0.1, 0.0, math.cos(0.75)), (-0.1, 0.2, math.cos(0.55)),
