@@ -21,11 +21,12 @@ PACKAGE = Path(__file__).resolve().parents[2] / "stt"
 #: Navigation section -> modules of ``stt`` documented in it.
 MODULES = {
     "Problem": ["task", "config", "bernstein", "tube"],
-    "Synthesis": ["synthesis", "baseline", "certificate"],
+    "Synthesis": ["synthesis", "baseline", "certificate", "recovery"],
     "Simulation": ["dynamics", "control", "simulate", "robustness", "replay"],
+    "N-th order": ["backstepping", "stage_bounds", "cascade_models"],
     "Logs": ["mcaplog", "foxglove", "effort", "compare"],
     "Results": ["plotting", "report", "reproduction", "latex", "sweep"],
-    "Plumbing": ["cli", "pipeline", "atomic", "jsonsafe", "errors"],
+    "Plumbing": ["cli", "pipeline", "inputs", "atomic", "jsonsafe", "errors"],
 }
 
 
