@@ -246,6 +246,11 @@ class BacksteppingController:
     def m(self) -> int:
         return len(self.K[0])
 
+    @property
+    def u_max(self) -> tuple[float, ...]:
+        """The actuator's limits, ``u_bar_N`` (what a first-order :class:`~stt.control.PPController` calls ``u_max``)."""
+        return self.u_bar[-1]
+
     def command(self, t, x, center, width) -> StageOutput:
         """Evaluate the cascade at time ``t`` for states ``x`` of shape ``(..., N, m)``
         (``x[..., 0, :]`` is the output) and the tube's ``c(t)``, ``w(t)`` of shape ``(..., m)``.
