@@ -37,6 +37,7 @@ sys.path.insert(0, str(REPO))
 
 from stt.atomic import atomic_write_text  # noqa: E402
 from stt.config import load_config  # noqa: E402
+from stt.options import ProposedOptions  # noqa: E402
 from stt.recovery import (  # noqa: E402
     COSTS,
     Recovery,
@@ -45,7 +46,6 @@ from stt.recovery import (  # noqa: E402
     rate_margins,
     rounding_floor,
 )
-from stt.synthesis import proposed_options_from_config  # noqa: E402
 from stt.task import system_bounds_from_config, task_from_config  # noqa: E402
 
 SHIP_TOLERANCE_M = 0.02
@@ -87,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
         config = load_config(args.config)
         task = task_from_config(config)
         bounds = system_bounds_from_config(config, task.m)
-        options = proposed_options_from_config(config)
+        options = ProposedOptions.from_section(config["synthesis"]["proposed"])
     except (OSError, ValueError) as exc:
         print(f"--config {args.config}: {exc}", file=sys.stderr)
         return 2

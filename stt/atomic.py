@@ -14,7 +14,8 @@ import tempfile
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes", "remove_stale_temporaries"]
+__all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes", "remove_stale_temporaries", "write_csv", "write_json",
+           "csv_text", "FLOAT_FORMAT"]
 
 
 def _owner_tag() -> str:
@@ -73,3 +74,28 @@ def atomic_write_bytes(path, data: bytes) -> None:
 
 def atomic_write_text(path, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
+
+
+#: The one float format of every CSV the project writes: equal numbers, equal bytes.
+FLOAT_FORMAT = "%.9g"
+
+
+def csv_text(table) -> str:
+    """A pandas table as CSV text: :data:`FLOAT_FORMAT`, ``\\n`` line ends, missing values
+    as empty cells, no index."""
+    return table.to_csv(index=False, float_format=FLOAT_FORMAT, na_rep="", lineterminator="\n")
+
+
+def write_csv(table, path) -> None:
+    """:func:`csv_text` of a pandas table, written atomically."""
+    atomic_write_text(path, csv_text(table))
+
+
+def write_json(path, doc, *, sort_keys: bool = True) -> None:
+    """``doc`` as indented JSON (no NaN or Infinity: :func:`stt.jsonsafe.json_safe` first),
+    one trailing newline; written atomically."""
+    import json
+
+    from .jsonsafe import json_safe
+
+    atomic_write_text(path, json.dumps(json_safe(doc), indent=2, sort_keys=sort_keys, allow_nan=False) + "\n")

@@ -10,34 +10,38 @@ nothing is written when a command fails.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import sys
 from pathlib import Path
 
-from .config import ConfigError, load_config
+from . import methods
+from .config import ConfigError
 from .errors import LogError, SynthesisError
 from .inputs import InputError, check_outputs
 
 __all__ = ["main"]
 
 
+def _scenario(args):
+    from .api import load_scenario
+
+    return load_scenario(args.config)
+
+
 def _cmd_synthesize(args) -> int:
-    from .pipeline import synthesize
+    from .api import synthesize
 
     check_outputs({"--out": args.out}, {"--config": args.config})
-    cfg = load_config(args.config)
-    stats = synthesize(cfg, args.method, args.out)
+    stats = synthesize(_scenario(args), method=args.method, out=args.out).stats
     keys = ("status", "iterations", "solve_time_s", "n_constraints")
     print(f"{args.method}: wrote {args.out} (" + ", ".join(f"{k}={stats[k]}" for k in keys if k in stats) + ")")
     return 0
 
 
 def _cmd_verify(args) -> int:
-    from .pipeline import verify
+    from .api import certify
 
     check_outputs({"--out": args.out}, {"--config": args.config, "--tube": args.tube})
-    cfg = load_config(args.config)
-    cert = verify(cfg, args.tube, args.out)
+    cert = certify(_scenario(args), args.tube, method=args.method, out=args.out)
     for name, cond in cert.conditions.items():
         mark = "pass" if cond.passed else "FAIL"
         print(f"{mark:4s}  {name:24s} worst={cond.worst:+.6g}" + (f" at t={cond.when_s:.4f}s" if cond.when_s is not None else ""))
@@ -46,12 +50,11 @@ def _cmd_verify(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    from .pipeline import simulate_to_log
+    from .api import simulate
 
     check_outputs({"--out": args.out}, {"--config": args.config, "--tube": args.tube})
-    cfg = load_config(args.config)
     method = args.method or Path(args.tube).stem
-    log = simulate_to_log(cfg, args.tube, args.out, method=method, saturated=args.saturated)
+    log = simulate(_scenario(args), args.tube, saturated=args.saturated, method=method, out=args.out)
     peak = abs(log.u).max(axis=0).round(4).tolist() if len(log.t) else "n/a (no sample)"
     print(f"{method}: {len(log.t)} samples, status {log.status}, max|u| = {peak} -> {args.out}")
     for ev in log.events:
@@ -87,20 +90,11 @@ def _distinct_logs(paths) -> None:
 
 
 def _cmd_table(args) -> int:
-    from .atomic import atomic_path
-    from .effort import effort_csv_text, effort_table
-    from .report import table_tex
+    from .api import tabulate
 
     logs = _parse_logs(args.logs)
     check_outputs({"--csv": args.csv, "--tex": args.tex}, {f"log {k}": v for k, v in logs.items()})
-    # All or nothing: every output is computed before the first one is written.
-    table = effort_table(logs)
-    texts = {args.csv: effort_csv_text(table)}
-    if args.tex:
-        texts[args.tex] = table_tex(table, methods=list(logs))
-    with contextlib.ExitStack() as stack:
-        for path, text in texts.items():
-            stack.enter_context(atomic_path(path)).write_text(text, encoding="utf-8")
+    table = tabulate(logs, csv=args.csv, tex=args.tex)
     print(table.to_string(index=False, na_rep=""))
     return 0
 
@@ -122,7 +116,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("synthesize", help="synthesize a tube (stt-tube/1 JSON)", description="Synthesize a tube for the config's task.")
     p.add_argument("--config", required=True, help="YAML config (see config/config.yaml)")
-    p.add_argument("--method", required=True, choices=["proposed", "das"], help="proposed: the paper's NLP; das: the Das et al. Z3 baseline")
+    p.add_argument("--method", required=True, choices=methods.names(),
+                   help="a registered tube method (proposed: the paper's NLP; das: the Das et al. Z3 baseline)")
     p.add_argument("--out", required=True, help="tube JSON to write")
     p.set_defaults(func=_cmd_synthesize)
 
@@ -130,9 +125,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", required=True)
     p.add_argument("--tube", required=True, help="stt-tube/1 JSON")
     p.add_argument("--out", required=True, help="certificate JSON to write")
+    p.add_argument("--method", choices=methods.names(),
+                   help="certify with this method's width bound and actuator reading (for a tube file without a method block)")
     p.set_defaults(func=_cmd_verify)
 
-    p = sub.add_parser("simulate", help="track a tube with the PPC and write an MCAP log", description="Simulate the PPC on the omnidirectional robot.")
+    p = sub.add_parser("simulate", help="track a tube with the PPC and write an MCAP log", description="Simulate the PPC on the config's system model (system.model).")
     p.add_argument("--config", required=True)
     p.add_argument("--tube", required=True)
     p.add_argument("--out", required=True, help="MCAP log to write")

@@ -37,7 +37,8 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from .bernstein import basis_matrix
-from .synthesis import ProposedOptions, synthesize_proposed
+from .options import ProposedOptions
+from .synthesis import synthesize_proposed
 from .task import Polytope, SystemBounds, Task
 from .tube import BernsteinTube
 

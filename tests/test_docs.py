@@ -33,7 +33,8 @@ def test_api_docs_build_strict(tmp_path):
     assert proc.returncode == 0, proc.stdout + proc.stderr
     modules = _hook_modules()
     documented = {p.parent.name for p in (site / "reference").glob("*/index.html")}
-    assert documented == set(modules) and {p.stem for p in (REPO / "stt").glob("*.py")} - {"__init__"} == set(modules)
+    packages = {p.parent.name for p in (REPO / "stt").glob("*/__init__.py")}  # stt.methods, stt.sweep
+    assert documented == set(modules) and ({p.stem for p in (REPO / "stt").glob("*.py")} - {"__init__"}) | packages == set(modules)
     latex = (site / "reference/latex/index.html").read_text()
     assert "compile_pdf" in latex and "overfull box" in latex  # rendered from the docstrings
     assert (site / "tutorial/index.html").is_file()

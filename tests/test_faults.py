@@ -26,7 +26,8 @@ from stt.tube import BernsteinTube, load_tube
 def published_doc(**changes) -> dict:
     pub = json.loads(PUBLISHED_PATH.read_text())["published_proposed_tube"]
     doc = {"format": "stt-tube/1", "kind": "bernstein", "t_c": 7.5,
-           "center": pub["center_control_points"], "width": pub["width_control_points"]}
+           "center": pub["center_control_points"], "width": pub["width_control_points"],
+           "method": {"name": "proposed", "w_min": 0.4, "alpha_mode": "paper"}}  # the paper's, as stt synthesize writes it
     doc.update(changes)
     return doc
 
@@ -122,7 +123,7 @@ def test_item02_table_refuses_two_unlabelled_logs_with_one_stem(capsys, logs, tm
 def _das_case(degree: int, seed: int, obstacles=None):
     import dataclasses
 
-    from stt.baseline import das_options_from_config
+    from stt.options import DasOptions
     from stt.task import task_from_config
 
     cfg = raw_config()
@@ -131,7 +132,7 @@ def _das_case(degree: int, seed: int, obstacles=None):
     cfg["synthesis"]["das"].update(degree=degree, seed=seed)
     cfg = validate_config(cfg)
     task = task_from_config(cfg)
-    return task, dataclasses.replace(task, workspace=None), das_options_from_config(cfg)
+    return task, dataclasses.replace(task, workspace=None), DasOptions.from_section(cfg["synthesis"]["das"])
 
 
 @pytest.mark.parametrize("degree, seed, obstacles", [(3, 0, []), (3, 0, None), (5, 1, None)])

@@ -20,7 +20,7 @@ from paper_data import PUBLISHED_C
 
 from stt import foxglove, mcaplog
 from stt.control import PPController
-from stt.simulate import SimulationOptions, simulate
+from stt.simulator import SimulationOptions, simulate
 from stt.task import Polytope, Task
 from stt.tube import BernsteinTube
 

@@ -36,7 +36,8 @@ SETTINGS = dict(database=None, derandomize=True, deadline=None, suppress_health_
 BASE_CONFIG = yaml.safe_load(CONFIG_PATH.read_text())
 _PUB = json.loads(PUBLISHED_PATH.read_text())["published_proposed_tube"]
 BASE_TUBE = {"format": "stt-tube/1", "kind": "bernstein", "t_c": 7.5,
-             "center": _PUB["center_control_points"], "width": _PUB["width_control_points"]}
+             "center": _PUB["center_control_points"], "width": _PUB["width_control_points"],
+             "method": {"name": "proposed", "w_min": 0.4, "alpha_mode": "paper"}}
 
 
 # -- the harness --------------------------------------------------------------------------

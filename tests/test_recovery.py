@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from paper_data import PUBLISHED_C, PUBLISHED_W, REPO
 
+from stt.options import ProposedOptions
 from stt.recovery import (
     COSTS,
     Recovery,
@@ -19,7 +20,7 @@ from stt.recovery import (
     rate_margins,
     rounding_floor,
 )
-from stt.synthesis import proposed_options_from_config, synthesize_proposed
+from stt.synthesis import synthesize_proposed
 from stt.task import Polytope
 
 T_C = 7.5
@@ -28,7 +29,7 @@ T_C = 7.5
 @pytest.fixture(scope="module")
 def coarse(config):
     """The NLP with obstacle samples every 0.25 s: 31 samples, so each solve is fast."""
-    return dataclasses.replace(proposed_options_from_config(config), sample_dt=0.25)
+    return dataclasses.replace(ProposedOptions.from_section(config["synthesis"]["proposed"]), sample_dt=0.25)
 
 
 @pytest.mark.parametrize("cost", COSTS)

@@ -20,13 +20,14 @@ PACKAGE = Path(__file__).resolve().parents[2] / "stt"
 
 #: Navigation section -> modules of ``stt`` documented in it.
 MODULES = {
-    "Problem": ["task", "config", "bernstein", "tube"],
-    "Synthesis": ["synthesis", "baseline", "certificate", "recovery"],
-    "Simulation": ["dynamics", "control", "simulate", "robustness", "replay"],
+    "API": ["api", "scenario", "methods"],
+    "Problem": ["task", "config", "options", "overrides", "bernstein", "tube"],
+    "Synthesis": ["synthesis", "baseline", "certificate", "separation", "recovery"],
+    "Simulation": ["systems", "disturbance", "control", "simulator", "records", "robustness", "replay"],
     "N-th order": ["backstepping", "stage_bounds", "cascade_models"],
-    "Logs": ["mcaplog", "foxglove", "effort", "compare"],
+    "Logs": ["mcaplog", "mcapread", "foxglove", "effort", "compare"],
     "Results": ["plotting", "report", "reproduction", "latex", "sweep"],
-    "Plumbing": ["cli", "pipeline", "inputs", "atomic", "jsonsafe", "errors"],
+    "Plumbing": ["cli", "jobs", "inputs", "atomic", "jsonsafe", "errors"],
 }
 
 
