@@ -32,8 +32,6 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from .control import TubeExit
-
 __all__ = [
     "BacksteppingController",
     "FunnelExit",
@@ -65,14 +63,16 @@ def _positive_vector(values, name: str, m: int | None = None, *, allow_zero: boo
     return vec
 
 
-class FunnelExit(TubeExit):
+class FunnelExit(ValueError):
     """``|e_i| >= 1`` on ``stage`` (1-based) and ``axis``: stage 1 is the tube, a later
-    stage is the funnel ``phi_i`` of a virtual-control error."""
+    stage is the funnel ``phi_i`` of a virtual-control error.  A ``ValueError``, as
+    :meth:`stt.control.PPController.control` raises for an output outside the tube."""
 
     def __init__(self, stage: int, axis: int, e: float):
-        super().__init__(axis, e)
+        super().__init__(f"the stage-{stage} error left its funnel on axis {axis} (e = {e:+.6f})")
         self.stage = stage
-        self.args = (f"the stage-{stage} error left its funnel on axis {axis} (e = {e:+.6f})",)
+        self.axis = axis
+        self.e = e
 
 
 @dataclass(frozen=True)
@@ -141,7 +141,7 @@ def stage_law(e, K, u_bar, *, saturated: bool) -> np.ndarray:
 
     Saturated: ``-u_bar (2/pi) arctan(K eps)``; unsaturated: ``-K eps``;
     ``eps = ln((1 + e) / (1 - e))``.  The same floating-point operations, in the same
-    order, as :meth:`stt.control.PPController.control_values`.
+    order, as :meth:`stt.control.PPController.command`.
     """
     e = np.asarray(e, dtype=float)
     eps = _elementwise(math.log, (1.0 + e) / (1.0 - e))

@@ -4,7 +4,7 @@ readings").
 
 The closed-loop checks integrate a double integrator (``x1' = x2 + d1``, ``x2' = u + d2``)
 with a small RK4 loop local to this file; it is a test harness for the control law, not
-a simulator of the package (the package's one simulator is :mod:`stt.simulate`).
+a simulator of the package (the package's one simulator is :mod:`stt.simulator`).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from stt.backstepping import (
     slope_bound,
     stage_law,
 )
-from stt.control import PPController, TubeExit
+from stt.control import PPController
 from stt.stage_bounds import StageLimits, TubeRates, limits_from_section, stage_report, stage_rows, tube_rates
 from stt.tube import BernsteinTube
 
@@ -50,17 +50,17 @@ def test_first_order_cascade_is_todays_law_bit_for_bit(saturated):
         c = rng.uniform(-2, 2, 2)
         w = rng.uniform(0.05, 0.5, 2)
         y = c + w * rng.uniform(-0.9999, 0.9999, 2)
-        u_old, e_old = old.control_values(y, c, w)
+        u_old, e_old = old.control(y, c, w)
         out = new.command(rng.uniform(0, 10), y[None, :], c, w)
-        assert out.u.tolist() == u_old
-        assert out.e[0].tolist() == e_old
+        assert out.u.tolist() == u_old.tolist()
+        assert out.e[0].tolist() == e_old.tolist()
 
 
 def test_first_order_cascade_reports_the_tube_exit_as_today():
     ctrl = BacksteppingController(K=((1.0, 1.0),), u_bar=((1.0, 1.0),))
-    with pytest.raises(TubeExit) as info:
+    with pytest.raises(ValueError) as info:
         ctrl.command(0.0, np.array([[0.0, 0.5]]), np.zeros(2), np.array([0.3, 0.5]))
-    assert info.value.axis == 1 and info.value.stage == 1
+    assert isinstance(info.value, FunnelExit) and info.value.axis == 1 and info.value.stage == 1
 
 
 @pytest.mark.parametrize("saturated", [False, True])
