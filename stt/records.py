@@ -29,12 +29,14 @@ class Status(StrEnum):
 
     COMPLETED = "completed"
     TUBE_EXIT = "tube_exit"
+    FUNNEL_EXIT = "funnel_exit"  # an N-th order run: a virtual control's error left its funnel
 
 
 class EventKind(StrEnum):
     """What an event records."""
 
     TUBE_EXIT = "tube_exit"
+    FUNNEL_EXIT = "funnel_exit"  # stage i >= 2 of the cascade (stt.backstepping); the event has its "stage"
 
 
 def quantized_times(t) -> np.ndarray:
@@ -63,8 +65,10 @@ class SimulationLog:
 
     @property
     def status(self) -> Status:
-        exited = any(ev["kind"] == EventKind.TUBE_EXIT for ev in self.events)
-        return Status.TUBE_EXIT if exited else Status.COMPLETED
+        kinds = {ev["kind"] for ev in self.events}
+        if EventKind.TUBE_EXIT in kinds:
+            return Status.TUBE_EXIT
+        return Status.FUNNEL_EXIT if EventKind.FUNNEL_EXIT in kinds else Status.COMPLETED
 
     @property
     def lower(self) -> np.ndarray:

@@ -138,7 +138,8 @@ def monte_carlo(tube, controller: PPController, options: SimulationOptions, *, d
 
     Runs :func:`stt.simulator.simulate_batch` on ``system`` (default: the omnidirectional robot).
     One row per run: ``kind``, ``hold_s``, ``seed``, ``corner``, ``status``
-    (``completed`` | ``tube_exit``), ``exit_t``, ``exit_output``, ``exit_e`` (missing
+    (``completed`` | ``tube_exit`` | ``funnel_exit``, the last for an N-th order cascade
+    whose stage-``i >= 2`` error left its funnel), ``exit_t``, ``exit_output``, ``exit_e`` (missing
     when completed), ``max_abs_e`` (every RK4 step, both axes), ``max_abs_e_y<i>`` and
     ``u_ratio_u<i>`` = ``max |u_i| / u_max,i`` at the controller samples.
     """
@@ -156,9 +157,10 @@ def monte_carlo(tube, controller: PPController, options: SimulationOptions, *, d
         "hold_s": pd.array([r[2] for r in runs], dtype="Float64"),
         "seed": pd.array([r[3] for r in runs], dtype="Int64"),
         "corner": [r[4] for r in runs],
-        "status": np.where(res.completed, "completed", "tube_exit"),
+        "status": np.where(res.completed, "completed", np.where(res.exit_stage > 1, "funnel_exit", "tube_exit")),
         "exit_t": pd.array([None if c else v for c, v in zip(res.completed, res.exit_t)], dtype="Float64"),
-        "exit_output": [None if c else f"y{a + 1}" for c, a in zip(res.completed, res.exit_axis)],
+        "exit_output": [None if c else (f"y{a + 1}" if st <= 1 else f"stage {st} axis {a + 1}")
+                        for c, a, st in zip(res.completed, res.exit_axis, res.exit_stage)],
         "exit_e": pd.array([None if c else v for c, v in zip(res.completed, res.exit_e)], dtype="Float64"),
         "max_abs_e": res.max_abs_e_steps,
     }

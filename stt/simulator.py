@@ -9,6 +9,12 @@ controller sample or after any RK4 step, which is recorded as an event
 ``{"t", "axis", "kind": "tube_exit", "e"}`` (``|e|`` clipped to :data:`~stt.records.E_CLIP`);
 nothing is ever NaN.
 
+An N-th order cascade (:class:`~stt.backstepping.BacksteppingController`, on a model with
+``order`` and ``stages``, :mod:`stt.cascade_models`) is evaluated on the model's stage
+states at each sample; a run whose stage-``i >= 2`` error leaves its funnel stops there
+with an event of kind ``funnel_exit`` (with its ``stage``), as the law is not defined
+beyond it.
+
 :func:`simulate_batch` runs many disturbances on one tube at once, vectorized over runs
 (the robustness study runs ~600 per tube); :func:`simulate` is one run of it, returned as
 a :class:`~stt.records.SimulationLog` (what the MCAP log stores). The replay of the
@@ -90,6 +96,7 @@ class BatchResult:
     n_samples: np.ndarray  # (R,) logged controller samples
     final_x: np.ndarray  # (R, n) state at the end (t_c, or the exit)
     logs: list[SimulationLog] | None = None
+    exit_stage: np.ndarray | None = None  # (R,) int: 0 completed, 1 tube exit, i >= 2 funnel exit of stage i
 
 
 def _disturbance_tables(disturbances: Sequence[Disturbance], grid: np.ndarray, m: int):
@@ -130,6 +137,17 @@ def _clip_e(e):
     return np.clip(e, -E_CLIP, E_CLIP)
 
 
+def _check_cascade(controller, system) -> bool:
+    """Whether ``controller`` is an N-th order cascade (:mod:`stt.backstepping`), which reads
+    the model's stage states; its order must be the model's (a first-order model has none)."""
+    order = getattr(system, "order", 1)
+    cascade = hasattr(controller, "evaluate")
+    if (getattr(controller, "order", 1) if cascade else 1) != order:
+        raise ValueError(f"controller: the {system.name} model has order N = {order}, the controller "
+                         f"{'has ' + str(controller.order) + ' stages' if cascade else 'is first order'}")
+    return cascade
+
+
 def simulate_batch(tube, controller: PPController, options: SimulationOptions, disturbances: Sequence[Disturbance], *,
                    system=None, record: bool = False) -> BatchResult:
     """Run the closed loop for every disturbance at once (``options.disturbance`` is
@@ -137,6 +155,7 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
     every controller sample of every run (:attr:`BatchResult.logs`)."""
     system = system or OmnidirectionalRobot()
     m, n = system.n_output, system.n_state
+    cascade = _check_cascade(controller, system)
     R = len(disturbances)
     if R == 0:
         raise ValueError("simulate_batch: no disturbances given")
@@ -158,6 +177,7 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
     exit_t = np.full(R, np.nan)
     exit_axis = np.full(R, -1, dtype=int)
     exit_e = np.full(R, np.nan)
+    exit_stage = np.zeros(R, dtype=int)
     max_e = np.full((R, m), np.nan)
     max_e_step = np.zeros(R)
     max_u = np.full((R, m), np.nan)
@@ -181,9 +201,10 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
         max_e[rows[seen]] = w_e[mask][seen]
         max_u[rows[seen]] = w_u[mask][seen]
 
-    def retire(mask, t, e_rows, x_rows):
+    def retire(mask, t, e_rows, x_rows, *, stage=None):
         """Record the exits of the working-set rows in ``mask`` at time ``t`` (one for all, or
-        one per working-set row); return the rows kept."""
+        one per working-set row); ``stage`` (per working-set row) marks a cascade's funnel
+        exit at that stage; return the rows kept."""
         nonlocal ids, T_a, pat_a, out_a, b_a, w_step, w_e, w_u, w_n, out_rows, b_out
         axis = np.argmax(~(np.abs(e_rows[mask]) < 1.0), axis=1)  # the first axis that left
         gone = ids[mask]
@@ -192,9 +213,13 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
         exit_e[gone] = _clip_e(e_rows[mask][np.arange(axis.size), axis])
         final_x[gone] = x_rows[mask]
         write_back(gone, mask)
+        exit_stage[gone] = 1 if stage is None else stage[mask]
         for r in gone:
-            events[r].append({"t": float(exit_t[r]), "axis": int(exit_axis[r]), "kind": str(EventKind.TUBE_EXIT),
-                              "e": float(exit_e[r])})
+            event = {"t": float(exit_t[r]), "axis": int(exit_axis[r]), "kind": str(EventKind.TUBE_EXIT),
+                     "e": float(exit_e[r])}
+            if exit_stage[r] > 1:
+                event.update(kind=str(EventKind.FUNNEL_EXIT), stage=int(exit_stage[r]))
+            events[r].append(event)
         keep = ~mask
         ids, T_a, pat_a, out_a, b_a = ids[keep], T_a[keep], pat_a[keep], out_a[keep], b_a[keep]
         w_step, w_e, w_u, w_n = w_step[keep], w_e[keep], w_u[keep], w_n[keep]
@@ -249,7 +274,20 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
                 x, e, abs_e = x[keep], e[keep], abs_e[keep]
                 if ids.size == 0:
                     break
-            u = controller.command(e)
+            if cascade:  # stages 2..N: the virtual controls' funnels (stage 1, the tube, is checked above)
+                out, stage_exit = controller.evaluate(k * options.control_period, system.stages(x), centers[i0],
+                                                      widths[i0])
+                v = out.v
+                left = stage_exit > 1
+                if left.any():
+                    e_stage = out.e[np.arange(ids.size), np.maximum(stage_exit, 1) - 1]
+                    keep = retire(left, k * options.control_period, e_stage, x, stage=stage_exit)
+                    x, e, abs_e, v = x[keep], e[keep], abs_e[keep], v[keep]
+                    if ids.size == 0:
+                        break
+                u = v[:, -1, :]
+            else:
+                u = controller.command(e)
             np.maximum(w_e, abs_e, out=w_e)
             np.maximum(w_u, np.abs(u), out=w_u)
             w_n += 1
@@ -290,7 +328,8 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
     completed[ids] = True
     final_x[ids] = x
     logs = _logs(samples, events, R, system, centers, widths, sub, options, controller) if record else None
-    return BatchResult(completed, exit_t, exit_axis, exit_e, max_e, max_e_step, max_u, n_samples, final_x, logs)
+    return BatchResult(completed, exit_t, exit_axis, exit_e, max_e, max_e_step, max_u, n_samples, final_x, logs,
+                       exit_stage=exit_stage)
 
 
 def _logs(samples, events, R, system, centers, widths, sub, options, controller) -> list[SimulationLog]:

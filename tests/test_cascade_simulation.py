@@ -1,0 +1,89 @@
+"""N-th order cascades through the one simulator (stt.simulator) and its Monte Carlo
+(stt.robustness.monte_carlo): the omnidirectional robot with acceleration inputs (N = 2)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from stt.backstepping import BacksteppingController, StageFunnel
+from stt.cascade_models import OmnidirectionalAcceleration
+from stt.control import PPController
+from stt.disturbance import Disturbance
+from stt.records import Status
+from stt.robustness import monte_carlo
+from stt.simulator import SimulationOptions, simulate
+from stt.stage_bounds import StageLimits, stage_report, tube_rates
+from stt.systems import SingleIntegrator
+from stt.tube import BernsteinTube
+
+C = np.array([[0.0, 0.5, 1.0, 1.5], [0.0, 0.2, 0.6, 1.0]])
+TUBE = BernsteinTube(C, np.full_like(C, 0.3), 10.0)
+FUNNEL = StageFunnel((0.5, 0.5), (0.2, 0.2), (1.0, 1.0))
+CASCADE = BacksteppingController(((1.0, 1.0), (2.0, 2.0)), ((1.0, 1.0), (10.0, 10.0)), (FUNNEL,), saturated=True)
+X0 = (0.05, -0.05, 0.0, 0.0, 0.0)
+
+
+def _options(x0=X0, *, dt=0.001, period=0.01, value=(0.05, -0.05)):
+    return SimulationOptions(dt=dt, control_period=period, initial_state=x0,
+                             disturbance=Disturbance("constant", value_=value, m=2))
+
+
+def test_second_order_run_through_the_simulator_logs_every_state():
+    log = simulate(TUBE, CASCADE, _options(), system=OmnidirectionalAcceleration())
+    assert log.status == Status.COMPLETED
+    assert log.x.shape == (1001, 5) and log.u.shape == (1001, 2)
+    assert np.abs(log.e).max() < 0.9 and np.abs(log.u).max() < 10.0
+    np.testing.assert_array_equal(log.y, log.x[:, :2])
+
+
+def test_funnel_exit_is_an_event_with_its_stage():
+    log = simulate(TUBE, CASCADE, _options((0.05, -0.05, 0.0, 0.9, 0.0)), system=OmnidirectionalAcceleration())
+    assert log.status == Status.FUNNEL_EXIT
+    (event,) = log.events
+    assert event["kind"] == "funnel_exit" and event["stage"] == 2 and event["axis"] == 0 and event["t"] == 0.0
+
+
+def test_order_mismatch_is_refused():
+    with pytest.raises(ValueError, match="order N = 2"):
+        simulate(TUBE, PPController((1.0, 1.0), (1.0, 1.0)), _options(), system=OmnidirectionalAcceleration())
+    with pytest.raises(ValueError, match="order N = 1"):
+        simulate(TUBE, CASCADE, _options((0.05, -0.05)), system=SingleIntegrator(m=2))
+
+
+def test_fast_velocity_loop_agrees_with_the_first_order_run():
+    """Degenerate N = 2: velocities that track u_1 fast (K_2 = 20 in a funnel 0.2 -> 0.05:
+    a time constant near phi_2 / (2 K_2) = 1.25 ms, against w / (2 K_1) = 0.1 s), a
+    controller at every 0.2 ms step; the output stays within 1e-2 of the first-order run
+    of the single integrator with the same disturbance on the output (measured: 1.9e-3)."""
+    tube = BernsteinTube(C, np.full_like(C, 0.3), 5.0)
+    first = PPController((1.5, 1.5), (1.0, 1.0))
+    y0 = (0.1, -0.1)
+    opts1 = _options(y0, dt=2e-4, period=2e-4, value=(0.1, -0.1))
+    log1 = simulate(tube, first, opts1, system=SingleIntegrator(m=2))
+    u10 = first.command((np.array(y0) - tube.center(0.0)) / tube.width(0.0))
+    f = StageFunnel((0.2, 0.2), (0.05, 0.05), (5.0, 5.0))
+    second = BacksteppingController(((1.5, 1.5), (20.0, 20.0)), ((1.0, 1.0), (1.0, 1.0)), (f,), saturated=False)
+    opts2 = _options((*y0, 0.0, *u10), dt=2e-4, period=2e-4, value=(0.1, -0.1))
+    log2 = simulate(tube, second, opts2, system=OmnidirectionalAcceleration())
+    assert log1.status == log2.status == Status.COMPLETED
+    gap = float(np.abs(log1.y - log2.y).max())
+    print(f"max |y_N=2 - y_N=1| = {gap:.3e}")
+    assert gap < 1e-2, gap
+
+
+@pytest.mark.parametrize("mode", ["paper", "conservative"])
+def test_second_order_monte_carlo_where_the_stage_conditions_hold(mode):
+    """The saturated cascade on a tube for which both stage conditions hold (with
+    d_up = 0.1 on the output): seeded random, outward and corner disturbances."""
+    model = OmnidirectionalAcceleration()
+    b1, b2 = model.stage_bounds(x0=X0, t_c=TUBE.t_c)
+    limits = (StageLimits(b1.f_up, b1.g_up, b1.g_low, (0.1, 0.1), (0.9, 0.9)),
+              StageLimits(b2.f_up, b2.g_up, b2.g_low, (0.0, 0.0), (0.9, 0.9)))
+    report = stage_report(CASCADE, limits, tube_rates(TUBE), alpha_mode=mode)
+    assert report.holds, report.margin
+    runs = monte_carlo(TUBE, CASCADE, _options(), d_up=(0.1, 0.1), n=10, seed=0, system=model)
+    print(mode, runs["status"].value_counts().to_dict(), "peak |u|/u_max",
+          float(runs[["u_ratio_u1", "u_ratio_u2"]].max().max()), "peak |e|", float(runs["max_abs_e"].max()))
+    assert (runs["status"] == "completed").all()
+    assert float(runs[["u_ratio_u1", "u_ratio_u2"]].max().max()) < 1.0
