@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -87,3 +89,68 @@ def test_second_order_monte_carlo_where_the_stage_conditions_hold(mode):
           float(runs[["u_ratio_u1", "u_ratio_u2"]].max().max()), "peak |e|", float(runs["max_abs_e"].max()))
     assert (runs["status"] == "completed").all()
     assert float(runs[["u_ratio_u1", "u_ratio_u2"]].max().max()) < 1.0
+
+
+# --- does the condition deliver for N = 2? ------------------------------------------------
+#
+# The paper's scenario (config/config.yaml) on the acceleration robot: stage 1's row of the
+# synthesis carries p_2 = 0.5 m/s (system.p2, the stage-2 funnel's start), the stage-2
+# funnel is 0.5 -> 0.1 at mu = 1, K_2 = 2, e_bar = 0.9 on both stages; the acceleration
+# limit u_bar_2 is the smallest multiple of 0.1 at which both stage conditions hold for the
+# synthesized tube (the rule fixed before any run), the disturbance on the output stage
+# (|d_1| <= system.d_up, d_2 = 0). Measured (paper alpha): u_bar_2 = 5.9 m/s^2, stage-2
+# margins [0.97, 0.024]; 65 runs (20 random per hold time 0.03, 0.1, 1 s, outward, 4
+# corners): 64 completed, 1 left the stage-2 funnel (random, hold 1 s, seed 17, at 7.05 s,
+# axis 2, e = -1.075); peak |u| / u_max = 0.944. Conservative alpha: the synthesis is
+# infeasible (alpha u_max - beta = [0.425, 0.348] m/s cannot carry the task's speed).
+
+PAPER_P2 = {"system.p2": [0.5, 0.5]}
+CONFIG = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
+
+
+def _paper_study(mode: str):
+    import stt
+
+    scenario = stt.load_scenario(CONFIG, overrides={**PAPER_P2, "synthesis.proposed.alpha_mode": mode})
+    tube = stt.synthesize(scenario, method="proposed").tube
+    model = OmnidirectionalAcceleration()
+    x0 = (*scenario.simulation.initial_state[:3], 0.0, 0.0)
+    b1, b2 = model.stage_bounds(x0=x0, t_c=tube.t_c)
+    limits = (StageLimits(b1.f_up, b1.g_up, b1.g_low, scenario.bounds.d_up, (0.9, 0.9)),
+              StageLimits(b2.f_up, b2.g_up, b2.g_low, (0.0, 0.0), (0.9, 0.9)))
+    funnel = StageFunnel((0.5, 0.5), (0.1, 0.1), (1.0, 1.0))
+
+    def cascade(u_bar2):
+        return BacksteppingController((tuple(scenario.controller.K), (2.0, 2.0)), (tuple(scenario.u_max), (u_bar2,) * 2),
+                                      (funnel,), saturated=True)
+
+    u_bar2 = next(v / 10 for v in range(1, 1000) if stage_report(cascade(v / 10), limits, tube_rates(tube), alpha_mode=mode).holds)
+    import dataclasses
+
+    sim = dataclasses.replace(scenario.simulation, initial_state=x0)
+    runs = monte_carlo(tube, cascade(u_bar2), sim, d_up=scenario.bounds.d_up, n=20, seed=0, system=model)
+    return u_bar2, runs
+
+
+def test_second_order_paper_study_runs_and_stays_under_the_limit():
+    u_bar2, runs = _paper_study("paper")
+    assert u_bar2 == pytest.approx(5.9)
+    assert len(runs) == 65
+    assert float(runs[["u_ratio_u1", "u_ratio_u2"]].max().max()) < 1.0  # the saturated law never exceeds u_max
+
+
+@pytest.mark.xfail(strict=True, reason="paper alpha, N = 2: 1 of 65 runs (random, hold 1 s, seed 17) leaves the "
+                                       "stage-2 funnel at 7.05 s although both stage conditions hold (measured)")
+def test_second_order_paper_study_keeps_every_run_in_its_funnels():
+    _, runs = _paper_study("paper")
+    assert (runs["status"] == "completed").all(), runs["status"].value_counts().to_dict()
+
+
+def test_second_order_conservative_study_is_infeasible():
+    import stt
+    from stt.errors import SynthesisError
+
+    with pytest.raises(SynthesisError, match="actuator"):
+        stt.synthesize(stt.load_scenario(CONFIG,
+                                         overrides={**PAPER_P2, "synthesis.proposed.alpha_mode": "conservative"}),
+                       method="proposed")
