@@ -37,6 +37,7 @@ __all__ = [
     "FunnelExit",
     "StageFunnel",
     "StageOutput",
+    "cascade_from_config",
     "controller_from_section",
     "law_slope",
     "slope_bound",
@@ -325,4 +326,21 @@ def controller_from_section(section: Mapping[str, Any], m: int, *, saturated: bo
         if i:
             funnels.append(StageFunnel(_positive_vector(entry["p"], f"{at}.p", m), _positive_vector(entry["q"], f"{at}.q", m),
                                        _positive_vector(entry["mu"], f"{at}.mu", m, allow_zero=True), where=at))
+    return BacksteppingController(tuple(K), tuple(u_bar), tuple(funnels), saturated=saturated)
+
+
+def cascade_from_config(section: Mapping[str, Any], m: int, *, saturated: bool = False) -> BacksteppingController:
+    """The cascade of a validated ``controller`` section: stage 1 from ``K`` and ``u_max``,
+    stages 2..N from ``stages`` (each ``{K, u_max, p, q, mu}``); errors name the key
+    (``controller.stages[0].mu``)."""
+    stages = section.get("stages") or []
+    K = [_positive_vector(section["K"], "controller.K", m)]
+    u_bar = [_positive_vector(section["u_max"], "controller.u_max", m)]
+    funnels = []
+    for j, entry in enumerate(stages):
+        at = f"controller.stages[{j}]"
+        K.append(_positive_vector(entry["K"], f"{at}.K", m))
+        u_bar.append(_positive_vector(entry["u_max"], f"{at}.u_max", m))
+        funnels.append(StageFunnel(_positive_vector(entry["p"], f"{at}.p", m), _positive_vector(entry["q"], f"{at}.q", m),
+                                   _positive_vector(entry["mu"], f"{at}.mu", m, allow_zero=True), where=at))
     return BacksteppingController(tuple(K), tuple(u_bar), tuple(funnels), saturated=saturated)

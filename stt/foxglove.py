@@ -85,6 +85,14 @@ def _rgba(name: str) -> dict:
 
 
 def _cube(center, size, z_size: float, color: str) -> dict:
+    """A box: planar (``m = 2``) as a slab of height ``z_size`` on the floor; in 3-D
+    (``m = 3``) the box itself, ``z_size`` unused."""
+    if len(center) == 3:
+        return {
+            "pose": _pose_dict(float(center[0]), float(center[1]), float(center[2])),
+            "size": {"x": float(size[0]), "y": float(size[1]), "z": float(size[2])},
+            "color": _rgba(color),
+        }
     return {
         "pose": _pose_dict(float(center[0]), float(center[1]), 0.5 * z_size),
         "size": {"x": float(size[0]), "y": float(size[1]), "z": z_size},
@@ -155,6 +163,8 @@ def _obstacle_entity(k: int, poly: Polytope, workspace) -> dict:
             cubes=[_cube((lower + upper) / 2, upper - lower, _OBSTACLE_HEIGHT, "obstacle")],
             metadata=meta,
         )
+    if poly.A_array.shape[1] != 2:
+        raise ValueError(f"obstacle {poly.name!r}: the 3-D scene draws box obstacles only (one face per side)")
     vertices = poly.vertices_2d(clip=workspace)
     lines = [_line_loop(vertices, "obstacle")] if len(vertices) >= 3 else []
     return _entity(0, f"obstacle/{k}", lines=lines, metadata=meta)
@@ -176,10 +186,15 @@ def tube_scene(ns: int, center: np.ndarray, half_width: np.ndarray) -> dict:
     }
 
 
-def robot_pose(ns: int, state: np.ndarray) -> dict:
-    yaw = float(state[2]) if state.size > 2 else 0.0
+def robot_pose(ns: int, state: np.ndarray, *, m: int = 2) -> dict:
+    """The robot at its output: planar (``m = 2``) with the heading ``state[2]`` when the
+    state has one; in 3-D (``m = 3``) at ``state[:3]`` (the writer passes the output), unrotated."""
+    if m == 3:
+        position, yaw = (float(state[0]), float(state[1]), float(state[2])), 0.0
+    else:
+        position, yaw = (float(state[0]), float(state[1]), 0.0), float(state[2]) if state.size > 2 else 0.0
     return {
         "timestamp": _stamp(ns),
         "frame_id": FRAME_ID,
-        "pose": _pose_dict(float(state[0]), float(state[1]), 0.0, yaw),
+        "pose": _pose_dict(*position, yaw),
     }

@@ -173,8 +173,9 @@ def _check_shapes(log: SimulationLog, task: Task) -> tuple[int, int]:
         width = n if name == "x" else m
         if arr.ndim != 2 or arr.shape != (rows, width):
             raise ValueError(f"log.{name}: expected shape ({rows}, {width}), got {arr.shape}")
-    if m != 2 or task.m != 2:
-        raise ValueError(f"write_log: the Foxglove scene needs a planar output (m = 2), got m = {m}, task.m = {task.m}")
+    if m not in (2, 3) or task.m != m:
+        raise ValueError(f"write_log: the Foxglove scene needs a planar or 3-D output (m = 2 or 3) matching the task, "
+                         f"got m = {m}, task.m = {task.m}")
     return m, n
 
 
@@ -189,6 +190,7 @@ def _messages(log: SimulationLog, task: Task) -> list[tuple[int, str, bytes]]:
     """Every message as ``(log_time_ns, topic, JSON bytes)``, sorted by time (stable)."""
     t = np.asarray(log.t, dtype=float)
     times = _times_ns(t)
+    m = log.y.shape[1]
     series = {
         "/robot/output": {"y": log.y},
         "/robot/state": {"x": log.x},
@@ -207,7 +209,7 @@ def _messages(log: SimulationLog, task: Task) -> list[tuple[int, str, bytes]]:
         for k, ns in enumerate(times):
             out.append((ns, topic, _dumps({key: rows[k] for key, rows in columns.items()}, topic).encode()))
     for k, ns in enumerate(times):
-        out.append((ns, POSE_TOPIC, _dumps(foxglove.robot_pose(ns, log.x[k]), POSE_TOPIC).encode()))
+        out.append((ns, POSE_TOPIC, _dumps(foxglove.robot_pose(ns, log.x[k] if m == 2 else log.y[k], m=m), POSE_TOPIC).encode()))
         out.append((ns, SCENE_TOPIC, _dumps(foxglove.tube_scene(ns, log.c[k], log.w[k]), SCENE_TOPIC).encode()))
     for k, event in enumerate(log.events):
         payload = _event_payload(k, event)

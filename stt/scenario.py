@@ -74,7 +74,11 @@ class Scenario:
         ctrl = cfg.get("controller") or {}
         u_max = tuple(as_axis_vector(ctrl["u_max"], "controller.u_max", m)) if "u_max" in ctrl else None
         controller = None
-        if "K" in ctrl and u_max is not None:
+        if ctrl.get("stages"):
+            from .backstepping import cascade_from_config
+
+            controller = cascade_from_config(ctrl, m)
+        elif "K" in ctrl and u_max is not None:
             controller = PPController(tuple(as_axis_vector(ctrl["K"], "controller.K", m)), u_max)
         simulation = SimulationOptions.from_section(cfg["simulation"], m) if "simulation" in cfg else None
         options = {}
@@ -90,6 +94,16 @@ class Scenario:
     def _check(self) -> None:
         for name in self.methods:
             methods.get(name)
+        order = getattr(self.system, "order", 1) if self.system is not None else None
+        stages = getattr(self.controller, "order", 1) if self.controller is not None else None
+        if order is not None and stages is not None and order != stages:
+            raise ValueError(f"controller.stages: the {self.system.name} model has order N = {order}, the controller "
+                             f"{stages} stage(s) (controller.stages lists stages 2..N)")
+        if stages is not None and stages > 1 and self.bounds is not None:
+            p2 = self.controller.funnels[0].p
+            if tuple(self.bounds.p2) != tuple(p2):
+                raise ValueError(f"system.p2: must be the stage-2 funnel's start controller.stages[0].p = {list(p2)} "
+                                 f"(it bounds x_2 - u_1 in stage 1's condition), got {list(self.bounds.p2)}")
         if self.system is None or self.simulation is None:
             return
         x0 = self.simulation.initial_state

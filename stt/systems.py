@@ -15,6 +15,8 @@ Models (:data:`MODELS`):
   rotation), whose symmetric part is ``cos(x3) I``: ``g_low = min cos x3`` over the run's
   heading range, ``g_up = |R2| = 1``, ``f_up = 0``.
 * ``single_integrator`` -- ``ydot = u + d``, ``y = x``: ``f = 0``, ``g = I``.
+* ``omnidirectional_acceleration`` -- the same robot driven by accelerations (N = 2,
+  :mod:`stt.cascade_models`), tracked by the cascade of ``controller.stages``.
 
 Adding a robot: a class with these members and one entry in :data:`MODELS` (and in the
 schema's ``system.model`` enum).
@@ -151,8 +153,17 @@ def _single_integrator(section: Mapping[str, Any], m: int) -> SingleIntegrator:
     return SingleIntegrator(m=m)
 
 
+def _omnidirectional_acceleration(section: Mapping[str, Any], m: int):
+    from .cascade_models import OmnidirectionalAcceleration
+
+    if m != 2:
+        raise ValueError(f"system.model: the omnidirectional robot has a planar output, the task has {m} axes")
+    return OmnidirectionalAcceleration(u3=float(section["u3"]))
+
+
 #: ``system.model`` -> builder ``(system section, m) -> model``.
-MODELS = {"omnidirectional": _omnidirectional, "single_integrator": _single_integrator}
+MODELS = {"omnidirectional": _omnidirectional, "single_integrator": _single_integrator,
+          "omnidirectional_acceleration": _omnidirectional_acceleration}
 
 
 def model_from_section(section: Mapping[str, Any], m: int) -> SystemModel:

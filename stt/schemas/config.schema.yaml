@@ -71,7 +71,7 @@ properties:
       model:
         description: The plant the PPC drives (stt.systems); its bounds are checked against f_up, g_up, g_low.
         type: string
-        enum: [omnidirectional, single_integrator]
+        enum: [omnidirectional, single_integrator, omnidirectional_acceleration]
         default: omnidirectional
       u3:
         description: Yaw rate (rad/s) of the omnidirectional robot, constant over the run.
@@ -89,6 +89,23 @@ properties:
     properties:
       K: {$ref: "#/definitions/posvector"}
       u_max: {$ref: "#/definitions/posvector"}
+      stages:
+        description: >-
+          Stages 2..N of the backstepping cascade (stt.backstepping) for an N-th order model;
+          K and u_max above are stage 1's (u_max bounds the virtual control u_1 for N >= 2).
+          Each stage has its gain, its limit (the last stage's is the actuator's) and its
+          funnel phi(t) = (p - q) exp(-mu t) + q.
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required: [K, u_max, p, q, mu]
+          properties:
+            K: {$ref: "#/definitions/posvector"}
+            u_max: {$ref: "#/definitions/posvector"}
+            p: {$ref: "#/definitions/posvector"}
+            q: {$ref: "#/definitions/posvector"}
+            mu: {$ref: "#/definitions/nonnegvector"}
   synthesis:
     type: object
     additionalProperties: false
