@@ -137,6 +137,7 @@ def replay(
     options: SimulationOptions,
     method: str = "proposed",
     system=None,
+    controller=None,
 ) -> pd.DataFrame:
     """Simulate the published tube with the unsaturated law and compare with Table ``tab:comp``.
 
@@ -146,7 +147,8 @@ def replay(
     A run that leaves the tube is reported (``status = "tube_exit"``) on the samples it has.
     """
     tube = published_tube(doc)
-    controller = PPController(tuple(K), tuple(u_max), saturated=False)
+    # ``controller``: an unsaturated N-th order cascade for an N-th order model (its stage 1 is K, u_max).
+    controller = controller or PPController(tuple(K), tuple(u_max), saturated=False)
     log = simulate(tube, controller, options, system=system)
     ours = pd.DataFrame(effort_of(log, method=method)).set_index("input")
     paper = _paper_cells(doc, method)

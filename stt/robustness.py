@@ -65,6 +65,7 @@ drives the synthesized tube onto the constraint, i.e. to margin 0.
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import Any, Mapping, Sequence
 
@@ -123,7 +124,7 @@ def _disturbance_set(d_up, *, n: int, seed: int, holds, m: int, outward: bool, c
     if outward:
         runs.append((Disturbance("outward", bound=bound, m=m), "outward", None, None, ""))
     if corners:
-        for signs in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
+        for signs in itertools.product((1, -1), repeat=m):  # (+,+), (+,-), (-,+), (-,-) for m = 2
             value = tuple(s * b for s, b in zip(signs, bound))
             label = "".join("+" if s > 0 else "-" for s in signs)
             runs.append((Disturbance("constant", value_=value, m=m), "constant", None, None, label))
@@ -228,12 +229,13 @@ _KIND_ORDER = {"random": 0, "outward": 1, "constant": 2}
 
 def summarize(runs: pd.DataFrame) -> pd.DataFrame:
     """Per ``(variant, alpha_mode, kind, hold_s)``: runs, exits, earliest exit, worst
-    ``max |e|`` (every RK4 step) and worst ``max |u| / u_max`` over the runs."""
+    ``max |e|`` (every RK4 step) and worst ``max |u| / u_max`` over the runs. An exit is a
+    run that did not complete: it left the tube, or (N >= 2) a stage's funnel."""
     keys = ["variant", "alpha_mode", "kind", "hold_s"]
     ratio_cols = [c for c in runs.columns if c.startswith("u_ratio_")]
     rows = []
     for key, g in runs.groupby(keys, dropna=False, sort=False):
-        exits = g["status"] == "tube_exit"
+        exits = g["status"] != "completed"  # a tube exit, or an N-th order run's funnel exit
         rows.append(dict(zip(keys, key)) | {
             "runs": len(g),
             "exits": int(exits.sum()),
@@ -290,7 +292,9 @@ def run_study(scenario, *, alpha_modes: Sequence[str] | None = None,
         task, bounds = variant_scenario.task, variant_scenario.require("bounds")
         controller = variant_scenario.controller_for(saturated=True)
         sim = variant_scenario.require("simulation")
-        u_max = np.array(controller.u_max)
+        # The limit in stage 1's condition: the actuator's for N = 1, the virtual control's
+        # (controller.u_max) for an N-th order cascade, whose controller.u_max is u_bar_N.
+        u_max = np.array(variant_scenario.require("u_max"))
         for mode in alpha_modes:
             alpha, beta = bounds.alpha(mode), bounds.beta()
             mode_scenario = Scenario.from_config(apply(base, {"synthesis.proposed.alpha_mode": mode}))

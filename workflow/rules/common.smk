@@ -16,6 +16,8 @@ RUN = config["run"]
 RESULTS = f"results/{RUN}"
 FIGURES = "paper_figures" if RUN == "paper" else f"paper_figures/{RUN}"
 METHODS = list(config["methods"])
+# The paper's published tube is planar: its replay runs only for a task with two outputs.
+PLANAR = len(config["task"]["y0"]) == 2
 
 
 wildcard_constraints:
@@ -54,7 +56,7 @@ def all_logs():
 
 
 def paper_artifacts():
-    out = [f"{RESULTS}/effort.csv", f"{RESULTS}/replay.csv"]
+    out = [f"{RESULTS}/effort.csv"] + ([f"{RESULTS}/replay.csv"] if PLANAR else [])
     out += expand(f"{RESULTS}/certificates/{{method}}.json", method=METHODS)
     out += list(all_logs().values())
     out += expand(f"{FIGURES}/{{name}}.{{ext}}", name=["fig1", "fig2"], ext=["pdf", "png"])

@@ -1,4 +1,5 @@
 from stt.atomic import write_csv
+from stt.backstepping import cascade_from_config
 from stt.jobs import logged
 from stt.replay import load_published, replay, residual_table
 from stt.simulator import SimulationOptions
@@ -12,6 +13,7 @@ with logged(snakemake.log[0]):
         u_max=cfg["controller"]["u_max"],
         options=SimulationOptions.from_section(cfg["simulation"], 2),
         system=model_from_section(cfg["system"], 2),
+        controller=cascade_from_config(cfg["controller"], 2) if cfg["controller"].get("stages") else None,
     )
     table = residual_table(replayed).assign(status=replayed.attrs["status"])
     write_csv(table, snakemake.output.table)
