@@ -65,6 +65,7 @@ drives the synthesized tube onto the constraint, i.e. to margin 0.
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import Any, Mapping, Sequence
 
@@ -123,7 +124,7 @@ def _disturbance_set(d_up, *, n: int, seed: int, holds, m: int, outward: bool, c
     if outward:
         runs.append((Disturbance("outward", bound=bound, m=m), "outward", None, None, ""))
     if corners:
-        for signs in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
+        for signs in itertools.product((1, -1), repeat=m):  # (+,+), (+,-), (-,+), (-,-) for m = 2
             value = tuple(s * b for s, b in zip(signs, bound))
             label = "".join("+" if s > 0 else "-" for s in signs)
             runs.append((Disturbance("constant", value_=value, m=m), "constant", None, None, label))
@@ -138,7 +139,8 @@ def monte_carlo(tube, controller: PPController, options: SimulationOptions, *, d
 
     Runs :func:`stt.simulator.simulate_batch` on ``system`` (default: the omnidirectional robot).
     One row per run: ``kind``, ``hold_s``, ``seed``, ``corner``, ``status``
-    (``completed`` | ``tube_exit``), ``exit_t``, ``exit_output``, ``exit_e`` (missing
+    (``completed`` | ``tube_exit`` | ``funnel_exit``, the last for an N-th order cascade
+    whose stage-``i >= 2`` error left its funnel), ``exit_t``, ``exit_output``, ``exit_e`` (missing
     when completed), ``max_abs_e`` (every RK4 step, both axes), ``max_abs_e_y<i>`` and
     ``u_ratio_u<i>`` = ``max |u_i| / u_max,i`` at the controller samples.
     """
@@ -156,9 +158,10 @@ def monte_carlo(tube, controller: PPController, options: SimulationOptions, *, d
         "hold_s": pd.array([r[2] for r in runs], dtype="Float64"),
         "seed": pd.array([r[3] for r in runs], dtype="Int64"),
         "corner": [r[4] for r in runs],
-        "status": np.where(res.completed, "completed", "tube_exit"),
+        "status": np.where(res.completed, "completed", np.where(res.exit_stage > 1, "funnel_exit", "tube_exit")),
         "exit_t": pd.array([None if c else v for c, v in zip(res.completed, res.exit_t)], dtype="Float64"),
-        "exit_output": [None if c else f"y{a + 1}" for c, a in zip(res.completed, res.exit_axis)],
+        "exit_output": [None if c else (f"y{a + 1}" if st <= 1 else f"stage {st} axis {a + 1}")
+                        for c, a, st in zip(res.completed, res.exit_axis, res.exit_stage)],
         "exit_e": pd.array([None if c else v for c, v in zip(res.completed, res.exit_e)], dtype="Float64"),
         "max_abs_e": res.max_abs_e_steps,
     }
@@ -226,12 +229,13 @@ _KIND_ORDER = {"random": 0, "outward": 1, "constant": 2}
 
 def summarize(runs: pd.DataFrame) -> pd.DataFrame:
     """Per ``(variant, alpha_mode, kind, hold_s)``: runs, exits, earliest exit, worst
-    ``max |e|`` (every RK4 step) and worst ``max |u| / u_max`` over the runs."""
+    ``max |e|`` (every RK4 step) and worst ``max |u| / u_max`` over the runs. An exit is a
+    run that did not complete: it left the tube, or (N >= 2) a stage's funnel."""
     keys = ["variant", "alpha_mode", "kind", "hold_s"]
     ratio_cols = [c for c in runs.columns if c.startswith("u_ratio_")]
     rows = []
     for key, g in runs.groupby(keys, dropna=False, sort=False):
-        exits = g["status"] == "tube_exit"
+        exits = g["status"] != "completed"  # a tube exit, or an N-th order run's funnel exit
         rows.append(dict(zip(keys, key)) | {
             "runs": len(g),
             "exits": int(exits.sum()),
@@ -288,7 +292,9 @@ def run_study(scenario, *, alpha_modes: Sequence[str] | None = None,
         task, bounds = variant_scenario.task, variant_scenario.require("bounds")
         controller = variant_scenario.controller_for(saturated=True)
         sim = variant_scenario.require("simulation")
-        u_max = np.array(controller.u_max)
+        # The limit in stage 1's condition: the actuator's for N = 1, the virtual control's
+        # (controller.u_max) for an N-th order cascade, whose controller.u_max is u_bar_N.
+        u_max = np.array(variant_scenario.require("u_max"))
         for mode in alpha_modes:
             alpha, beta = bounds.alpha(mode), bounds.beta()
             mode_scenario = Scenario.from_config(apply(base, {"synthesis.proposed.alpha_mode": mode}))
