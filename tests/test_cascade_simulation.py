@@ -98,10 +98,10 @@ def test_second_order_monte_carlo_where_the_stage_conditions_hold(mode):
 # funnel is 0.5 -> 0.1 at mu = 1, K_2 = 2, e_bar = 0.9 on both stages; the acceleration
 # limit u_bar_2 is the smallest multiple of 0.1 at which both stage conditions hold for the
 # synthesized tube (the rule fixed before any run), the disturbance on the output stage
-# (|d_1| <= system.d_up, d_2 = 0). Measured (paper alpha): u_bar_2 = 5.9 m/s^2, stage-2
-# margins [0.97, 0.024]; 65 runs (20 random per hold time 0.03, 0.1, 1 s, outward, 4
-# corners): 64 completed, 1 left the stage-2 funnel (random, hold 1 s, seed 17, at 7.05 s,
-# axis 2, e = -1.075); peak |u| / u_max = 0.944. Conservative alpha: the synthesis is
+# (|d_1| <= system.d_up, d_2 = 0). Measured (paper alpha, avoidance for every t):
+# u_bar_2 = 6.0 m/s^2; 65 runs (20 random per hold time 0.03, 0.1, 1 s, outward, 4
+# corners): 63 completed, 2 left the stage-2 funnel (random, hold 1 s, seeds 17 and 18, at
+# 7.05 s and 7.08 s, axis 2); peak |u| / u_max = 0.932. Conservative alpha: the synthesis is
 # infeasible (alpha u_max - beta = [0.425, 0.348] m/s cannot carry the task's speed).
 
 PAPER_P2 = {"system.p2": [0.5, 0.5]}
@@ -134,13 +134,14 @@ def _paper_study(mode: str):
 
 def test_second_order_paper_study_runs_and_stays_under_the_limit():
     u_bar2, runs = _paper_study("paper")
-    assert u_bar2 == pytest.approx(5.9)
+    assert u_bar2 == pytest.approx(6.0)
     assert len(runs) == 65
     assert float(runs[["u_ratio_u1", "u_ratio_u2"]].max().max()) < 1.0  # the saturated law never exceeds u_max
 
 
-@pytest.mark.xfail(strict=True, reason="paper alpha, N = 2: 1 of 65 runs (random, hold 1 s, seed 17) leaves the "
-                                       "stage-2 funnel at 7.05 s although both stage conditions hold (measured)")
+@pytest.mark.xfail(strict=True, reason="paper alpha, N = 2: 2 of 65 runs (random, hold 1 s, seeds 17 and 18) leave "
+                                       "the stage-2 funnel at 7.05 s and 7.08 s although both stage conditions hold "
+                                       "(measured)")
 def test_second_order_paper_study_keeps_every_run_in_its_funnels():
     _, runs = _paper_study("paper")
     assert (runs["status"] == "completed").all(), runs["status"].value_counts().to_dict()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import fcntl
 import importlib.util
 import os
 import shutil
@@ -49,12 +50,16 @@ def cluster_extra_env() -> dict:
     if importlib.util.find_spec("snakemake_executor_plugin_slurm") is not None:
         return env
     marker = CLUSTER_EXTRA_DIR / ".installed"
-    if not marker.is_file():
-        cmd = [sys.executable, "-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--no-deps",
-               "--target", str(CLUSTER_EXTRA_DIR), "-c", str(REPO / "constraints.txt"), *CLUSTER_PACKAGES]
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
-        if proc.returncode != 0:
-            pytest.skip(f"cannot install the cluster extra ({' '.join(CLUSTER_PACKAGES)}): {proc.stderr[-500:]}")
-        marker.write_text(" ".join(CLUSTER_PACKAGES) + "\n")
+    CLUSTER_EXTRA_DIR.parent.mkdir(parents=True, exist_ok=True)
+    # Test processes run in parallel (pytest -n): one installs, the others wait for it.
+    with open(CLUSTER_EXTRA_DIR.parent / ".cluster-extra.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not marker.is_file():
+            cmd = [sys.executable, "-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--no-deps",
+                   "--target", str(CLUSTER_EXTRA_DIR), "-c", str(REPO / "constraints.txt"), *CLUSTER_PACKAGES]
+            proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+            if proc.returncode != 0:
+                pytest.skip(f"cannot install the cluster extra ({' '.join(CLUSTER_PACKAGES)}): {proc.stderr[-500:]}")
+            marker.write_text(" ".join(CLUSTER_PACKAGES) + "\n")
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(CLUSTER_EXTRA_DIR), env.get("PYTHONPATH")]))
     return env
