@@ -94,7 +94,7 @@ DEFAULT_LABELS = {"proposed": "Proposed", "das": "Das et al.", "proposed-saturat
 _COLLISION_COLOR = "#C00000"
 _EXIT_STYLE = {"marker": "x", "color": "red", "markersize": 6, "markeredgewidth": 1.4, "linestyle": "none", "zorder": 6}
 _LIMIT_STYLE = {"color": "0.25", "linestyle": "--", "linewidth": 0.8, "zorder": 1}
-_INPUT_STYLES = ("-", ":")
+_INPUT_STYLES = ("-", ":", "-.")
 _N_FOOTPRINT_BOXES = 300
 _N_CURVE_POINTS = 600
 _PLANE_GRID_STEP = 0.01  # m; resolution of the rasterized tube footprint
@@ -152,16 +152,53 @@ def _plane_limits(task, tubes: Mapping[str, object]) -> Box:
     return Box(tuple(lo - margin), tuple(hi + margin), name="plot limits")
 
 
-def _footprint_mask(tube, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
-    """Grid cells (centres ``xs``, ``ys``) covered by some box ``c(t) +- w(t)``, ``t`` in ``[0, t_c]``."""
+def _footprint_mask(tube, xs: np.ndarray, ys: np.ndarray, axes: tuple[int, int] = (0, 1)) -> np.ndarray:
+    """Grid cells (centres ``xs``, ``ys``) covered by some box ``c(t) +- w(t)``, ``t`` in ``[0, t_c]``,
+    projected onto the output axes ``axes``."""
+    a, b = axes
     t = np.linspace(0.0, tube.t_c, _N_FOOTPRINT_BOXES)
     lo, hi = tube.lower(t), tube.upper(t)
     mask = np.zeros((ys.size, xs.size), dtype=bool)
     for k in range(t.size):
-        i0, i1 = np.searchsorted(xs, lo[0, k]), np.searchsorted(xs, hi[0, k], side="right")
-        j0, j1 = np.searchsorted(ys, lo[1, k]), np.searchsorted(ys, hi[1, k], side="right")
+        i0, i1 = np.searchsorted(xs, lo[a, k]), np.searchsorted(xs, hi[a, k], side="right")
+        j0, j1 = np.searchsorted(ys, lo[b, k]), np.searchsorted(ys, hi[b, k], side="right")
         mask[j0:j1, i0:i1] = True
     return mask
+
+
+def _project_box(box: Box, axes: tuple[int, int]) -> Box:
+    """The box's shadow on the plane of output axes ``axes``."""
+    idx = list(axes)
+    return Box(tuple(np.array(box.lower)[idx]), tuple(np.array(box.upper)[idx]), name=box.name)
+
+
+def _obstacle_shadow(obs, axes: tuple[int, int], limits: Box) -> np.ndarray:
+    """Vertices (counter-clockwise) of what to draw for an obstacle on the plane ``axes``.
+
+    A 2-D obstacle is drawn as it is (clipped to the plot). A higher-dimensional one is
+    drawn as its projected bounding box: the extremes, along the two axes, of its
+    vertices (every feasible intersection of ``m`` faces) inside the clip box ``limits``
+    (full-dimensional). For the box obstacles of a 3-D room this is the exact projection.
+    """
+    if obs.dim == 2:
+        return obs.vertices_2d(clip=_project_box(limits, axes))
+    a_mat = np.vstack([obs.A_array, limits.as_polytope().A_array])
+    b_vec = np.concatenate([obs.b_array, limits.as_polytope().b_array])
+    points = []
+    for rows in itertools.combinations(range(len(b_vec)), obs.dim):
+        sub = a_mat[list(rows)]
+        if abs(np.linalg.det(sub)) <= 1e-12:
+            continue
+        v = np.linalg.solve(sub, b_vec[list(rows)])
+        if np.all(a_mat @ v <= b_vec + 1e-9 * (1.0 + np.abs(b_vec))):
+            points.append(v)
+    if not points:
+        return np.zeros((0, 2))
+    pts = np.array(points)[:, list(axes)]
+    (x0, y0), (x1, y1) = pts.min(axis=0), pts.max(axis=0)
+    if x1 - x0 <= 1e-12 or y1 - y0 <= 1e-12:
+        return np.zeros((0, 2))
+    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
 
 
 def _draw_set(ax, box: Box, text: str, *, color: str, limits: Box) -> None:
@@ -172,45 +209,50 @@ def _draw_set(ax, box: Box, text: str, *, color: str, limits: Box) -> None:
     ax.text(x, box.center[1], text, ha="left" if right else "right", va="center", fontsize=9, zorder=7)
 
 
-def _draw_collisions(ax, tube, intervals, color: str) -> bool:
+def _draw_collisions(ax, tube, intervals, color: str, axes: tuple[int, int] = (0, 1)) -> bool:
     """Outline the tube box in red at times (s) where the certificate found it meeting an obstacle."""
     drawn = False
+    idx = list(axes)
     for t0, t1 in intervals:
         for t in np.linspace(t0, t1, 5):
-            lo, hi = tube.lower(t), tube.upper(t)
+            lo, hi = np.asarray(tube.lower(t))[idx], np.asarray(tube.upper(t))[idx]
             ax.add_patch(Rectangle(lo, *(hi - lo), fill=False, edgecolor=_COLLISION_COLOR, linestyle="--",
                                    linewidth=0.7, zorder=5))
             drawn = True
     return drawn
 
 
-def _plane(ax, task, tubes, logs, colors, labels, collisions=None) -> None:
+def _plane(ax, task, tubes, logs, colors, labels, collisions=None, *, axes: tuple[int, int] = (0, 1),
+           legend: bool = True, legend_loc: str = "upper left") -> None:
     """Fig. 1(a): sets, obstacles, tube footprints, trajectories, tube exits and, from the
-    certificates, the boxes that meet an obstacle between the synthesis samples."""
-    limits = _plane_limits(task, tubes)
+    certificates, the boxes that meet an obstacle between the synthesis samples, all
+    projected onto the plane of output axes ``axes`` (the whole output space for m = 2)."""
+    a, b = axes
+    full_limits = _plane_limits(task, tubes)
+    limits = _project_box(full_limits, axes)
     for obs in task.obstacles:
-        verts = obs.vertices_2d(clip=limits)
+        verts = _obstacle_shadow(obs, axes, full_limits)
         if len(verts):
             ax.add_patch(Polygon(verts, closed=True, facecolor="0.72", edgecolor="0.3", linewidth=0.7, zorder=2))
-    _draw_set(ax, task.start, r"$\mathbf{S}$", color="#B8E186", limits=limits)
-    _draw_set(ax, task.target, r"$\mathbf{T}$", color="#FDD49E", limits=limits)
+    _draw_set(ax, _project_box(task.start, axes), r"$\mathbf{S}$", color="#B8E186", limits=limits)
+    _draw_set(ax, _project_box(task.target, axes), r"$\mathbf{T}$", color="#FDD49E", limits=limits)
 
     xs = np.arange(limits.lower[0], limits.upper[0] + _PLANE_GRID_STEP / 2, _PLANE_GRID_STEP)
     ys = np.arange(limits.lower[1], limits.upper[1] + _PLANE_GRID_STEP / 2, _PLANE_GRID_STEP)
     handles = {}
     for name, tube in tubes.items():
-        mask = _footprint_mask(tube, xs, ys).astype(float)
+        mask = _footprint_mask(tube, xs, ys, axes).astype(float)
         ax.contourf(xs, ys, mask, levels=[0.5, 1.5], colors=[colors[name]], alpha=0.18, zorder=3)
         ax.contour(xs, ys, mask, levels=[0.5], colors=[colors[name]], linewidths=0.6, zorder=3)
         handles[name] = [Patch(facecolor=colors[name], alpha=0.3, edgecolor=colors[name], linewidth=0.6)]
-    collided = any([_draw_collisions(ax, tubes[name], spans, colors[name])
+    collided = any([_draw_collisions(ax, tubes[name], spans, colors[name], axes)
                     for name, spans in (collisions or {}).items() if name in tubes])
     for name, log in logs.items():
         style = "--" if log.saturated else "-"
-        (line,) = ax.plot(log.y[:, 0], log.y[:, 1], style, color=colors[name], linewidth=1.0, zorder=4)
+        (line,) = ax.plot(log.y[:, a], log.y[:, b], style, color=colors[name], linewidth=1.0, zorder=4)
         handles.setdefault(name, []).append(line)
         for _, row in _exit_rows(log):
-            ax.plot(log.y[row, 0], log.y[row, 1], **_EXIT_STYLE)
+            ax.plot(log.y[row, a], log.y[row, b], **_EXIT_STYLE)
 
     legend_handles = [tuple(h) for h in handles.values()]
     legend_labels = [_label(n, labels) for n in handles]
@@ -222,13 +264,13 @@ def _plane(ax, task, tubes, logs, colors, labels, collisions=None) -> None:
     if collided:
         legend_handles.append(Patch(fill=False, edgecolor=_COLLISION_COLOR, linestyle="--", linewidth=0.7))
         legend_labels.append("tube meets obstacle")
-    ax.legend(legend_handles, legend_labels, loc="upper left", handler_map={tuple: HandlerTuple(ndivide=None)})
+    if legend:
+        ax.legend(legend_handles, legend_labels, loc=legend_loc, handler_map={tuple: HandlerTuple(ndivide=None)})
     ax.set_xlim(limits.lower[0], limits.upper[0])
     ax.set_ylim(limits.lower[1], limits.upper[1])
     ax.set_aspect("equal", adjustable="box")
-    ax.set_xlabel(r"$y_1$ (m)")
-    ax.set_ylabel(r"$y_2$ (m)")
-    ax.set_title("(a)", loc="left")
+    ax.set_xlabel(rf"$y_{a + 1}$ (m)")
+    ax.set_ylabel(rf"$y_{b + 1}$ (m)")
 
 
 # ----------------------------------------------------------------------------- Fig. 1 (b)
@@ -256,15 +298,16 @@ def _draw_limits(ax, u_max: np.ndarray) -> None:
 
 
 def _input_panel(ax, logs, colors, u_max: np.ndarray) -> None:
-    """Fig. 1(b): ``u_1`` (solid) and ``u_2`` (dotted) of every log against ``+-u_max``."""
+    """Fig. 1(b): ``u_1`` (solid), ``u_2`` (dotted), ``u_3`` (dash-dotted) of every log against ``+-u_max``."""
     _draw_limits(ax, u_max)
     for name, log in logs.items():
         width = 0.8 if log.saturated else 1.0
         for i in range(log.u.shape[1]):
-            ax.plot(log.t, log.u[:, i], _INPUT_STYLES[i % 2], color=colors[name], linewidth=width, zorder=3)
+            ax.plot(log.t, log.u[:, i], _INPUT_STYLES[i % len(_INPUT_STYLES)], color=colors[name], linewidth=width,
+                    zorder=3)
         for t_exit, row in _exit_rows(log):
             ax.plot([t_exit] * log.u.shape[1], log.u[row], **_EXIT_STYLE)
-    keys = [Line2D([], [], color="0.1", linestyle=_INPUT_STYLES[i % 2]) for i in range(u_max.size)]
+    keys = [Line2D([], [], color="0.1", linestyle=_INPUT_STYLES[i % len(_INPUT_STYLES)]) for i in range(u_max.size)]
     keys.append(Line2D([], [], **_LIMIT_STYLE))
     names = [rf"$u_{i + 1}$" for i in range(u_max.size)] + [r"$\pm u_{max}$"]
     ax.legend(keys, names, loc="center right", bbox_to_anchor=(1.0, 0.3), ncol=len(names))
@@ -288,28 +331,52 @@ def fig1(
     also hold ``"proposed-saturated"``. ``u_max`` is a scalar or one limit per axis.
     ``collisions`` maps a method to the time intervals (s) in which its certificate found
     the tube box meeting an obstacle (:func:`stt.certificate.collision_intervals`).
+
+    For m = 2 this is the paper's one-column figure. For m = 3 (beyond the paper) panel
+    (a) is three projections, onto the planes y1-y2, y1-y3 and y2-y3 (obstacles as their
+    projected boxes), beside panel (b), one time panel per output axis and the inputs.
     """
-    if task.m != 2:
-        raise ValueError(f"fig1: draws a 2-D output plane, the task has {task.m} axes")
+    if task.m not in (2, 3):
+        raise ValueError(f"fig1: draws a task with 2 or 3 output axes, the task has {task.m}")
     colors = _colors(list(dict.fromkeys([*tubes, *logs])))
     limit = as_axis_vector(u_max, "u_max", task.m)
     t_end = max([task.t_c, *(tube.t_c for tube in tubes.values())])
     with matplotlib.rc_context(STYLE):
-        fig = Figure(figsize=(COLUMN_WIDTH_IN, 6.4), layout="constrained")
-        grid = fig.add_gridspec(4, 1, height_ratios=(3.3, 1.0, 1.0, 1.15))
-        _plane(fig.add_subplot(grid[0]), task, tubes, logs, colors, labels, collisions)
-        time_axes = [fig.add_subplot(grid[k]) for k in (1, 2, 3)]
-        for axis, ax in enumerate(time_axes[:2]):
+        if task.m == 2:
+            fig = Figure(figsize=(COLUMN_WIDTH_IN, 6.4), layout="constrained")
+            grid = fig.add_gridspec(4, 1, height_ratios=(3.3, 1.0, 1.0, 1.15))
+            plane = fig.add_subplot(grid[0])
+            _plane(plane, task, tubes, logs, colors, labels, collisions)
+            plane.set_title("(a)", loc="left")
+            time_axes = [fig.add_subplot(grid[k]) for k in (1, 2, 3)]
+        else:
+            time_axes = _fig1_3d_layout(fig := Figure(figsize=(2 * COLUMN_WIDTH_IN, 6.4), layout="constrained"),
+                                        task, tubes, logs, colors, labels, collisions)
+        for axis, ax in enumerate(time_axes[:-1]):
             _axis_panel(ax, axis, tubes, logs, colors)
-        _input_panel(time_axes[2], logs, colors, limit)
+        _input_panel(time_axes[-1], logs, colors, limit)
         for ax in time_axes:
             ax.set_xlim(0.0, t_end)
-        for ax in time_axes[:2]:
+        for ax in time_axes[:-1]:
             ax.tick_params(labelbottom=False)
         time_axes[0].set_title("(b)", loc="left")
-        time_axes[2].set_xlabel(r"$t$ (s)")
+        time_axes[-1].set_xlabel(r"$t$ (s)")
         fig.align_ylabels(time_axes)
         _save(fig, out_pdf=out_pdf, out_png=out_png)
+
+
+def _fig1_3d_layout(fig, task, tubes, logs, colors, labels, collisions) -> list:
+    """Fig. 1 for m = 3: the three plane projections (left column, heights in proportion
+    to the workspace's extents) and the time axes of panel (b) (right column)."""
+    extent = np.array(_plane_limits(task, tubes).half_width)
+    outer = fig.add_gridspec(1, 2, width_ratios=(1.0, 1.25))
+    left = outer[0].subgridspec(3, 1, height_ratios=(extent[1], extent[2], extent[2]))
+    planes = [fig.add_subplot(left[k]) for k in range(3)]
+    for k, (ax, axes) in enumerate(zip(planes, ((0, 1), (0, 2), (1, 2)), strict=True)):
+        _plane(ax, task, tubes, logs, colors, labels, collisions, axes=axes, legend=k == 0)
+    planes[0].set_title("(a)", loc="left")
+    right = outer[1].subgridspec(4, 1, height_ratios=(1.0, 1.0, 1.0, 1.15))
+    return [fig.add_subplot(right[k]) for k in range(4)]
 
 
 # ----------------------------------------------------------------------------- Fig. 2
