@@ -224,3 +224,21 @@ def test_fig1_marks_where_a_certificate_found_an_obstacle_hit(tmp_path, task, tu
     fig1(task, tubes, logs, u_max=U_MAX, out_pdf=pdf, out_png=png, collisions={next(iter(tubes)): spans})
     _assert_pdf_and_png(pdf, png)
     assert png.read_bytes() != (plain / "fig1.png").read_bytes()
+
+
+def test_a_3d_obstacle_is_drawn_as_its_projected_box():
+    from stt.plotting import _obstacle_shadow
+
+    room = Box((0.0, 0.0, 0.0), (6.0, 6.0, 3.0))
+    crate = Polytope.from_box((3.6, 3.6, 0.0), (4.2, 4.2, 1.6), name="crate")
+    assert np.allclose(_obstacle_shadow(crate, (0, 2), room), [[3.6, 0.0], [4.2, 0.0], [4.2, 1.6], [3.6, 1.6]])
+    assert np.allclose(_obstacle_shadow(crate, (0, 1), room), [[3.6, 3.6], [4.2, 3.6], [4.2, 4.2], [3.6, 4.2]])
+    # Clipped to the plot: a column taller than the room is drawn up to its ceiling.
+    column = Polytope.from_box((2.6, 2.6, -1.0), (3.4, 3.4, 5.0), name="column")
+    assert np.allclose(_obstacle_shadow(column, (1, 2), room), [[2.6, 0.0], [3.4, 0.0], [3.4, 3.0], [2.6, 3.0]])
+    # A wedge (a plane cut off a box): its shadow on y1-y3 is its bounding rectangle.
+    wedge = Polytope(A=((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, -1), (1, 0, 1)),
+                     b=(2.0, -1.0, 2.0, -1.0, 0.0, 2.5), name="wedge")
+    assert np.allclose(_obstacle_shadow(wedge, (0, 2), room), [[1.0, 0.0], [2.0, 0.0], [2.0, 1.5], [1.0, 1.5]])
+    outside = Polytope.from_box((7.0, 7.0, 0.0), (8.0, 8.0, 1.0))
+    assert _obstacle_shadow(outside, (0, 1), room).shape == (0, 2)

@@ -1,7 +1,7 @@
 """The scenarios beyond the paper (config/scenarios/), end to end from their configs:
 the omnidirectional robot with acceleration inputs (N = 2) through the command line and
-the workflow; the aerial robot in a 3-D room (m = 3) through the command line (its
-figures, which project onto the planes, are not built yet)."""
+the workflow; the aerial robot in a 3-D room (m = 3) through the command line (through
+the workflow: tests/test_workflow_3d.py)."""
 
 from __future__ import annotations
 

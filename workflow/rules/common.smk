@@ -68,16 +68,18 @@ def paper_artifacts():
 
 def robustness_artifacts():
     """The robustness study synthesizes and tracks proposed tubes: empty when `methods`
-    has no `proposed` (reproduction.md says it was skipped)."""
-    if "proposed" not in METHODS:
+    has no `proposed`, or for a task that is not planar (its variants are written for the
+    paper's two outputs); reproduction.md says it was skipped."""
+    if "proposed" not in METHODS or not PLANAR:
         return []
     return [f"{RESULTS}/robustness.csv", f"{RESULTS}/robustness_runs.csv"]
 
 
 def claim_robustness_artifacts():
     """The claim-robustness study of the paper run (workflow/rules/sweep.smk): it needs the
-    proposed method's log, so it is empty when `methods` has no `proposed`."""
-    if "proposed" not in METHODS:
+    proposed method's log, so it is empty when `methods` has no `proposed`; its table has
+    columns for the paper's two inputs, so it is empty for a task that is not planar."""
+    if "proposed" not in METHODS or not PLANAR:
         return []
     return [f"{RESULTS}/claim_robustness.csv", f"{RESULTS}/claim_robustness_summary.json"]
 
