@@ -8,7 +8,10 @@ Paper mapping:
   of each tube (the union over ``t`` of the boxes ``c(t) +- w(t)`` of eq. ``stts``) and the
   executed trajectory ``y(t)``. Panel (b): per output axis the bounds
   ``rho_low = c - w`` and ``rho_up = c + w`` (eq. ``stts_conditions``) with ``y_i(t)``,
-  and the inputs ``u_1, u_2`` against ``+-u_max`` (Section Comparison).
+  and the inputs ``u_1, u_2`` against ``+-u_max`` (Section Comparison). Beyond the
+  paper, a task with three outputs gets panel (a) as three projections (planes y1-y2,
+  y1-y3, y2-y3; an obstacle as its projected box, so a tube crossing a shadow need not
+  meet the obstacle) beside panel (b), one time panel per axis.
 * :func:`fig2` -- Fig. 2 (``fig:omni task compare``), "Control effort comparison": the
   unsaturated demand ``u = -K ln((1 + e) / (1 - e))`` of each method against ``+-u_max``,
   with each method's peak ``|u_i|``.
