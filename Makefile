@@ -39,8 +39,9 @@ docs: $(STAMP)
 artifacts: $(STAMP)
 	$(BIN)/snakemake -j2
 
+# Two test processes (the machine's two cores); a test file runs in one of them.
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -35,26 +35,50 @@ def _cell(effort: pd.DataFrame, method: str, inp: str, col: str) -> float:
     return float(sel[col].iloc[0]) if len(sel) else float("nan")
 
 
+def _status(effort: pd.DataFrame, method: str) -> str:
+    sel = effort.loc[effort["method"] == method, "status"]
+    return str(sel.iloc[0]) if len(sel) else "missing"
+
+
 def claims(effort: pd.DataFrame, *, u_max: Sequence[float]) -> list[dict]:
-    """The paper's three comparison claims evaluated on an effort table."""
+    """The paper's three comparison claims evaluated on an effort table.
+
+    A claim is judged only on runs that completed: a run that left its tube says nothing
+    about the effort the whole task needs, so the claim is reported as not evaluated
+    (``holds`` is ``None``) with the run's status, except where the part of the run that
+    exists already decides it (a peak above ``u_max`` before the exit).
+    """
     inputs = sorted(effort["input"].unique())
     out = []
     if "proposed" in set(effort["method"]):
         peaks = [max(abs(_cell(effort, "proposed", i, "u_min")), abs(_cell(effort, "proposed", i, "u_max"))) for i in inputs]
         ok = all(p <= u for p, u in zip(peaks, u_max))
-        out.append({"claim": "proposed: required |u| <= u_max on every axis", "measured": ", ".join(f"max|{i}| = {p:.3f}" for i, p in zip(inputs, peaks)), "holds": ok})
+        status = _status(effort, "proposed")
+        if status != "completed" and ok:
+            ok = None
+        measured = ", ".join(f"max|{i}| = {_fmt(p)}" for i, p in zip(inputs, peaks)) + ("" if status == "completed" else f" (run: {status})")
+        out.append({"claim": "proposed: required |u| <= u_max on every axis", "measured": measured, "holds": ok})
     if "das" in set(effort["method"]):
         peaks = [max(abs(_cell(effort, "das", i, "u_min")), abs(_cell(effort, "das", i, "u_max"))) for i in inputs]
         ok = any(p > u for p, u in zip(peaks, u_max))
-        out.append({"claim": "Das et al.: required |u| exceeds u_max on some axis", "measured": ", ".join(f"max|{i}| = {p:.3f}" for i, p in zip(inputs, peaks)), "holds": ok})
-    if {"proposed", "das"} <= set(effort["method"]):
+        status = _status(effort, "das")
+        if status != "completed" and not ok:
+            ok = None
+        measured = ", ".join(f"max|{i}| = {_fmt(p)}" for i, p in zip(inputs, peaks)) + ("" if status == "completed" else f" (run: {status})")
+        out.append({"claim": "Das et al.: required |u| exceeds u_max on some axis", "measured": measured, "holds": ok})
+    claim = f"effort (sum u^2) reduced by about 50 % (>= {100 * REDUCTION_TOTAL_MIN:.0f} % total, >= {100 * REDUCTION_EACH_MIN:.0f} % each)"
+    incomplete = {m: _status(effort, m) for m in ("proposed", "das") if _status(effort, m) != "completed"}
+    if {"proposed", "das"} <= set(effort["method"]) and incomplete:
+        out.append({"claim": claim, "holds": None, "measured": "not comparable: " + ", ".join(
+            f"the {m} run did not complete ({s})" for m, s in incomplete.items())})
+    elif {"proposed", "das"} <= set(effort["method"]):
         ours = {i: _cell(effort, "proposed", i, "sum_sq") for i in inputs}
         base = {i: _cell(effort, "das", i, "sum_sq") for i in inputs}
         total = 1.0 - sum(ours.values()) / sum(base.values())
         each = {i: 1.0 - ours[i] / base[i] for i in inputs}
         ok = total >= REDUCTION_TOTAL_MIN and all(v >= REDUCTION_EACH_MIN for v in each.values())
         text = f"total {100 * total:.1f} %; " + ", ".join(f"{i} {100 * v:.1f} %" for i, v in each.items())
-        out.append({"claim": f"effort (sum u^2) reduced by about 50 % (>= {100 * REDUCTION_TOTAL_MIN:.0f} % total, >= {100 * REDUCTION_EACH_MIN:.0f} % each)", "measured": text, "holds": ok})
+        out.append({"claim": claim, "measured": text, "holds": ok})
     return out
 
 
@@ -286,7 +310,8 @@ def reproduction_markdown(*, effort: pd.DataFrame, replay: pd.DataFrame | None, 
     lines += ["## Claims", "", "| claim | measured here | status |", "|---|---|---|"]
     for c in claims(effort, u_max=u_max) + (robustness_claims(robustness) if robustness is not None else []):
         claim, measured = (c[k].replace("|", "\\|") for k in ("claim", "measured"))
-        lines.append(f"| {claim} | {measured} | {'holds' if c['holds'] else '**does not hold**'} |")
+        verdict = "not evaluated" if c["holds"] is None else "holds" if c["holds"] else "**does not hold**"
+        lines.append(f"| {claim} | {measured} | {verdict} |")
     lines.append("")
     lines += _effort_section(effort, published) if m == 2 else _effort_only_section(effort)
     if replay is not None:
