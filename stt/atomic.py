@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Iterator
 
 __all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes", "remove_stale_temporaries", "write_csv", "write_json",
-           "csv_text", "FLOAT_FORMAT"]
+           "csv_text", "stacked_csv", "FLOAT_FORMAT"]
 
 
 def _owner_tag() -> str:
@@ -89,6 +89,18 @@ def csv_text(table) -> str:
 def write_csv(table, path) -> None:
     """:func:`csv_text` of a pandas table, written atomically."""
     atomic_write_text(path, csv_text(table))
+
+
+def stacked_csv(sources):
+    """The CSV files ``sources`` stacked in the given order: ``(table, csv text)``.
+
+    Cells are copied as text (nothing is parsed as a number), so the text is
+    byte-identical whenever the sources are; every cell of the table is a ``str``.
+    """
+    import pandas as pd
+
+    table = pd.concat([pd.read_csv(p, dtype=str, keep_default_na=False) for p in sources], ignore_index=True)
+    return table, table.to_csv(index=False, lineterminator="\n")
 
 
 def write_json(path, doc, *, sort_keys: bool = True) -> None:

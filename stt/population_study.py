@@ -33,7 +33,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from .atomic import atomic_write_text
+from .atomic import atomic_write_text, stacked_csv
 from .population import Environment, PopulationSpec, environment_yaml
 
 __all__ = ["METHODS", "PROPOSED_METHODS", "DAS_METHODS", "method_config", "run_environment", "run_batch",
@@ -205,15 +205,14 @@ def summarize(batch_csvs: Sequence, timing_csvs: Sequence, *, summary_csv, timin
     The cells are copied as text, so the summary is byte-identical whenever the batches
     are. With ``envs_dir``, every feasible row's tube, certificate and log must exist.
     """
-    read = lambda p: pd.read_csv(p, dtype=str, keep_default_na=False)  # noqa: E731
-    table = pd.concat([read(p) for p in batch_csvs], ignore_index=True)
-    times = pd.concat([read(p) for p in timing_csvs], ignore_index=True)
+    table, summary_text = stacked_csv(batch_csvs)
+    _, timings_text = stacked_csv(timing_csvs)
     if envs_dir is not None:
         missing = [str(f) for r in table.itertuples(index=False) if r.feasible == "True"
                    for k, f in env_files(Path(envs_dir) / r.env, r.method).items()
                    if (k != "saturated" or METHODS[r.method][0] == "proposed") and not f.is_file()]
         if missing:
             raise FileNotFoundError(f"per-environment outputs are missing (rerun with --forcerun population_batch): {missing[:5]}")
-    atomic_write_text(summary_csv, table.to_csv(index=False, lineterminator="\n"))
-    atomic_write_text(timings_csv, times.to_csv(index=False, lineterminator="\n"))
+    atomic_write_text(summary_csv, summary_text)
+    atomic_write_text(timings_csv, timings_text)
     return table

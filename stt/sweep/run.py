@@ -11,7 +11,7 @@ from typing import Any, Mapping, Sequence
 
 import pandas as pd
 
-from ..atomic import atomic_write_text, write_csv
+from ..atomic import atomic_write_text, stacked_csv, write_csv
 from ..effort import effort_of, peaks
 from ..overrides import _axes, subset
 from ..scenario import SIMULATION_KEYS, Scenario
@@ -136,16 +136,15 @@ def summarize(batch_csvs: Sequence, timing_csvs: Sequence, *, summary_csv, timin
     The cells are copied as text, so the summary is byte-identical whenever the batches
     are. With ``points_dir``, every feasible row's tube, certificate and log must exist.
     """
-    read = lambda p: pd.read_csv(p, dtype=str, keep_default_na=False)  # noqa: E731
-    table = pd.concat([read(p) for p in batch_csvs], ignore_index=True)
-    times = pd.concat([read(p) for p in timing_csvs], ignore_index=True)
+    table, summary_text = stacked_csv(batch_csvs)
+    _, timings_text = stacked_csv(timing_csvs)
     if points_dir is not None:
         missing = [str(f) for r in table.itertuples(index=False) if r.feasible == "True"
                    for f in _point_files(Path(points_dir) / r.point, r.method).values() if not f.is_file()]
         if missing:
             raise FileNotFoundError(f"per-point outputs are missing (rerun with --forcerun sweep_batch): {missing[:5]}")
-    atomic_write_text(summary_csv, table.to_csv(index=False, lineterminator="\n"))
-    atomic_write_text(timings_csv, times.to_csv(index=False, lineterminator="\n"))
+    atomic_write_text(summary_csv, summary_text)
+    atomic_write_text(timings_csv, timings_text)
     return table
 
 
