@@ -263,6 +263,32 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
             x_end = x_end[keep]
         return x_end
 
+    def outward_period(x, held, D, i0):
+        """``D`` with the ``outward`` rows' disturbance filled in for this control period, when
+        each such row keeps one sign per axis at every RK4 stage of the period; else ``None``.
+
+        With ``f + g u`` held, a constant sign makes every stage rate equal, so the stage
+        states follow from the period's start in closed form (the additions of the step loop,
+        as in :func:`held_period`) and the sign is checked at all of them."""
+        xo, ho = x[out_rows], held[out_rows]
+        sign = np.where(system.output(xo) >= centers[i0], b_out, -b_out)  # (O, m)
+        pad = np.zeros_like(xo)
+        pad[:, :m] = sign
+        k = ho + pad
+        inc = (h / 6.0) * (k + 2.0 * k + 2.0 * k + k)
+        X = np.cumsum(np.concatenate([xo[:, None, :], np.broadcast_to(inc[:, None, :], (xo.shape[0], sub, n))], axis=1), axis=1)
+        starts = X[:, :-1]  # (O, sub, n): the state at each step's first stage
+        gi = i0 + 2 * steps
+        same = np.ones(xo.shape[0], dtype=bool)
+        for state, g in ((starts, gi), (starts + half * k[:, None, :], gi + 1), (starts + h * k[:, None, :], gi + 2)):
+            stage_sign = np.where(system.output(state) >= centers[g], b_out[:, None, :], -b_out[:, None, :])
+            same &= (stage_sign == sign[:, None, :]).all(axis=(1, 2))
+        if not same.all():
+            return None
+        D = D.copy()
+        D[out_rows] = pad[:, None, :]
+        return D
+
     # A tube of zero width has no interior: e = +-inf or NaN there, which counts as an exit.
     with np.errstate(divide="ignore", invalid="ignore"):
         for k in range(n_ctrl + 1):
@@ -297,7 +323,12 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
                 break
             # The disturbance over this control period for the working set: (A, 2 sub + 1, n).
             D = T_a[np.arange(ids.size)[:, None], idx[:, i0: i0 + 2 * sub + 1][pat_a]]
-            held = system.held_rate(x, u) if out_rows.size == 0 else None
+            held = system.held_rate(x, u)
+            if held is not None and out_rows.size:
+                D = outward_period(x, held, D, i0)
+                if D is None:  # an outward sign changes within the period: step by step
+                    held = None
+                    D = T_a[np.arange(ids.size)[:, None], idx[:, i0: i0 + 2 * sub + 1][pat_a]]
             if held is not None:
                 x = held_period(x, held, D, i0)
                 if ids.size == 0:

@@ -445,6 +445,21 @@ class ProposedSynthesizer:
 _CACHE: dict[tuple, ProposedSynthesizer] = {}
 
 
+def _relaxation(task: Task, bounds: SystemBounds, options: ProposedOptions, u_max) -> SynthesisResult:
+    """The paper's sampled form of the same task (a relaxation of the subdivision form); its
+    build time, when this call built it, is counted in its solve time."""
+    sampled = replace(options, avoidance="sampled", pieces="auto")
+    fresh = tuple(ProposedSynthesizer.structure_of(task, sampled).values()) not in _CACHE
+    synth = synthesizer_for(task, sampled)
+    result = synth.solve(task, bounds, sampled, u_max=u_max, raise_on_failure=False)
+    return replace(result, solve_time_s=result.solve_time_s + (synth.build_time_s if fresh else 0.0))
+
+
+def _relaxation_summary(result: SynthesisResult) -> dict:
+    return {"form": "sampled", "status": result.status, "iterations": result.iterations,
+            "success": bool(result.success)}
+
+
 def synthesizer_for(task: Task, options: ProposedOptions, *, n_pieces: int | None = None) -> ProposedSynthesizer:
     """A built synthesizer for this structure, reused across calls in one process."""
     s = ProposedSynthesizer.structure_of(task, options, n_pieces=n_pieces)
@@ -460,28 +475,44 @@ def synthesize_proposed(task: Task, bounds: SystemBounds, options: ProposedOptio
 
     ``initial_tube`` starts IPOPT at its control points instead of the straight line.
 
-    With ``pieces: auto`` a solve whose hull bound is loose on an active piece is followed by
-    a warm-started re-solve with those pieces halved (:func:`stt.avoidance.pieces_to_refine`),
-    and a failed solve by a cold re-solve with every piece halved (once); at most
-    ``MAX_REFINE_ROUNDS`` rounds.  Build and solve times and iterations add up.
+    With ``pieces: auto`` (subdivision form, obstacles present) the paper's sampled form of
+    the same task is solved first.  It is a relaxation of the subdivision form (its samples
+    are points of the pieces, and each piece's hull row bounds the sampled row from below),
+    so when IPOPT finds it infeasible the subdivision form is not attempted: the task is
+    given up at the relaxation's cost (docs/design.md section 10).  Otherwise the
+    subdivision NLP is solved from its own cold start (the relaxation does not change the
+    tube it returns), a solve whose hull bound is loose on an active piece is followed by a
+    warm-started re-solve with those pieces halved (:func:`stt.avoidance.pieces_to_refine`),
+    and a failed solve by a re-solve with every piece halved (once), started at the
+    relaxation's tube; at most ``MAX_REFINE_ROUNDS`` rounds.  Build and solve times and
+    iterations add up, the relaxation's included.
     """
-    synth = synthesizer_for(task, options)
-    x0 = None if initial_tube is None else synth.guess_from(task, initial_tube)
-    result = synth.solve(task, bounds, options, u_max=u_max, x0=x0, raise_on_failure=False)
-    build, solve, iters, rounds = synth.build_time_s, result.solve_time_s, result.iterations, 0
-    halved = False
-    if options.avoidance == "subdivision" and options.pieces == "auto" and task.obstacles:
+    adaptive = options.avoidance == "subdivision" and options.pieces == "auto" and bool(task.obstacles)
+    relaxed = _relaxation(task, bounds, options, u_max) if adaptive else None
+    build = solve = 0.0
+    iters = rounds = 0
+    if relaxed is not None:
+        solve, iters = relaxed.solve_time_s, relaxed.iterations
+    if relaxed is not None and not relaxed.success:
+        result = replace(relaxed, avoidance={"form": "subdivision", "pieces": 0, "breaks": [],
+                                             "relaxation": _relaxation_summary(relaxed)})
+    else:
+        synth = synthesizer_for(task, options)
+        x0 = None if initial_tube is None else synth.guess_from(task, initial_tube)
+        result = synth.solve(task, bounds, options, u_max=u_max, x0=x0, raise_on_failure=False)
+        build, solve, iters = synth.build_time_s, solve + result.solve_time_s, iters + result.iterations
+    if adaptive and relaxed.success:
         breaks = np.asarray(result.avoidance["breaks"])
+        halved = False
         while rounds < av.MAX_REFINE_ROUNDS and result.status not in _TIMEOUT and solve < options.timeout_s:
-            x0 = None
             if not result.success:
-                # The hulls may be too loose for a tight task: halve every piece, cold start
-                # (once: an infeasible task would otherwise cost ever larger solves).
+                # The hulls may be too loose for a tight task (once: an infeasible task would
+                # otherwise cost ever larger solves).
                 if halved:
                     break
                 halved = True
                 breaks = av.split(breaks, list(range(len(breaks) - 1)))
-                synth = synthesizer_for(task, options, n_pieces=len(breaks) - 1)
+                start = relaxed
             else:
                 lse = [r[0] for r in result.avoidance_rows]
                 low = [r[1] for r in result.avoidance_rows]
@@ -490,13 +521,17 @@ def synthesize_proposed(task: Task, bounds: SystemBounds, options: ProposedOptio
                 if not todo:
                     break
                 breaks = av.split(breaks, todo)
-                synth = synthesizer_for(task, options, n_pieces=len(breaks) - 1)
-                x0 = synth._pack(task, result.tube.center_points, result.tube.width_points, av.piece_matrices(options.degree, breaks))
-                x0[2 * task.m * synth._n: 2 * task.m * synth._n + 2 * task.m] = np.concatenate([result.cdot_max, result.wdot_min])
+                start = result
+            synth = synthesizer_for(task, options, n_pieces=len(breaks) - 1)
+            x0 = synth._pack(task, start.tube.center_points, start.tube.width_points, av.piece_matrices(options.degree, breaks))
+            x0[2 * task.m * synth._n: 2 * task.m * synth._n + 2 * task.m] = np.concatenate([start.cdot_max, start.wdot_min])
             result = synth.solve(task, bounds, options, u_max=u_max, breaks=breaks, x0=x0, raise_on_failure=False)
             build, solve, iters, rounds = build + synth.build_time_s, solve + result.solve_time_s, iters + result.iterations, rounds + 1
     result = replace(result, build_time_s=build, solve_time_s=solve, iterations=iters)
-    result = _public(result, **({"refine_rounds": rounds} if options.avoidance == "subdivision" else {}))
+    extra = {"refine_rounds": rounds} if options.avoidance == "subdivision" else {}
+    if relaxed is not None:
+        extra["relaxation"] = _relaxation_summary(relaxed)
+    result = _public(result, **extra)
     if raise_on_failure and not result.success:
         bounds_rhs = bounds.alpha(options.alpha_mode) * as_axis_vector(u_max, "controller.u_max", task.m) - bounds.beta()
         _raise_failure(result, task, bounds_rhs)
