@@ -446,9 +446,12 @@ _CACHE: dict[tuple, ProposedSynthesizer] = {}
 
 
 def _relaxation(task: Task, bounds: SystemBounds, options: ProposedOptions, u_max) -> SynthesisResult:
-    """The paper's sampled form of the same task (a relaxation of the subdivision form); its
-    build time, when this call built it, is counted in its solve time."""
-    sampled = replace(options, avoidance="sampled", pieces="auto")
+    """The sampled form of the same task at the break points and mid-points of the first
+    piece layout (``2 K + 1`` samples, so their number does not grow with ``t_c``): a
+    relaxation of the subdivision form.  Its build time, when this call built it, is
+    counted in its solve time."""
+    half_pieces = 2 * _first_piece_count(task, options)
+    sampled = replace(options, avoidance="sampled", pieces="auto", sample_dt=task.t_c / half_pieces)
     fresh = tuple(ProposedSynthesizer.structure_of(task, sampled).values()) not in _CACHE
     synth = synthesizer_for(task, sampled)
     result = synth.solve(task, bounds, sampled, u_max=u_max, raise_on_failure=False)
@@ -456,8 +459,8 @@ def _relaxation(task: Task, bounds: SystemBounds, options: ProposedOptions, u_ma
 
 
 def _relaxation_summary(result: SynthesisResult) -> dict:
-    return {"form": "sampled", "status": result.status, "iterations": result.iterations,
-            "success": bool(result.success)}
+    return {"form": "sampled", "samples": result.avoidance.get("samples"), "status": result.status,
+            "iterations": result.iterations, "success": bool(result.success)}
 
 
 def synthesizer_for(task: Task, options: ProposedOptions, *, n_pieces: int | None = None) -> ProposedSynthesizer:

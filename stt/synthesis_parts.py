@@ -133,8 +133,8 @@ def _raise_failure(result: SynthesisResult, task: Task, rhs: np.ndarray) -> None
                 f"{(result.cdot_max - result.wdot_min).round(4).tolist()} (centre speed bound {need.round(4).tolist()})")
     relaxed = result.avoidance.get("relaxation")
     if relaxed is not None and not relaxed["success"]:
-        hint += (f"; the sampled form of the same task (a relaxation of the subdivision form) "
-                 f"failed too, IPOPT status {relaxed['status']}")
+        hint += (f"; the subdivision form was not attempted: its relaxation, the sampled form at "
+                 f"{relaxed['samples']} times, failed with IPOPT status {relaxed['status']}")
     raise SynthesisError(
         f"proposed synthesis failed: IPOPT status {status}; constraint groups violated at the returned point: {what}{hint}",
         status=status, violated=violated, stats=result.stats,
