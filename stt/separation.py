@@ -6,11 +6,13 @@ for the extents of a general polytope). The reading is :mod:`stt.certificate`'s 
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import numpy as np
 
 from .task import Box, Polytope
 
-__all__ = ["axis_extents", "separating_functions", "box_margins"]
+__all__ = ["axis_extents", "separating_functions", "box_margins", "decimal_center"]
 
 _EXTENT_PAD = 1e-9  # relative outward rounding of LP-computed polytope extents
 
@@ -66,6 +68,29 @@ def separating_functions(C: np.ndarray, W: np.ndarray, poly: Polytope, lo: np.nd
     return np.vstack(rows)
 
 
+def _decimal(x: float) -> Fraction:
+    """``x`` as the decimal it is written as (Python's shortest round-trip ``repr``)."""
+    return Fraction(repr(float(x)))
+
+
+def decimal_center(box: Box) -> np.ndarray:
+    """The box's centre, halfway between its bounds as decimals, then rounded (``(0.3 + 1.1) / 2``
+    in binary is 0.7000000000000001; here it is 0.7)."""
+    return np.array([float((_decimal(lo) + _decimal(hi)) / 2) for lo, hi in zip(box.lower, box.upper)])
+
+
 def box_margins(c: np.ndarray, w: np.ndarray, box: Box) -> np.ndarray:
-    """Containment slack of ``c +- w`` in ``box``: ``(2, m)``, rows lower side, upper side."""
-    return np.vstack([c - w - np.array(box.lower), np.array(box.upper) - c - w])
+    """Containment slack of ``c +- w`` in ``box``: ``(2, m)``, rows lower side, upper side.
+
+    Computed exactly in the decimals the numbers are written as, then rounded: an end point
+    the synthesis pins to a set's centre with ``W = w_min`` touches a set exactly ``2 w_min``
+    wide, as the config's decimals say, where binary arithmetic would put it 3e-17 m outside
+    (docs/design.md section 10, "Margin")."""
+    c, w = np.asarray(c, dtype=float), np.asarray(w, dtype=float)
+    lo, hi = np.asarray(box.lower, dtype=float), np.asarray(box.upper, dtype=float)
+    if not (np.isfinite(c).all() and np.isfinite(w).all() and np.isfinite(lo).all() and np.isfinite(hi).all()):
+        return np.vstack([c - w - lo, hi - c - w])
+    d = [[_decimal(v) for v in arr] for arr in (c, w, lo, hi)]
+    lower = [float(ci - wi - li) for ci, wi, li in zip(d[0], d[1], d[2])]
+    upper = [float(hi_ - ci - wi) for ci, wi, hi_ in zip(d[0], d[1], d[3])]
+    return np.array([lower, upper], dtype=float)

@@ -76,6 +76,7 @@ from .synthesis_parts import (
     _raise_failure,
     _sample_count,
 )
+from .separation import decimal_center
 from .task import SystemBounds, Task, as_axis_vector
 from .tube import BernsteinTube
 
@@ -374,7 +375,7 @@ class ProposedSynthesizer:
         lbx, ubx = np.full(self._nvar, -np.inf), np.full(self._nvar, np.inf)
         for key, box, col in (("start", task.start, 0), ("target", task.target, n - 1)):
             for i in snap[key]:
-                lbx[i + m * col] = ubx[i + m * col] = box.center[i]
+                lbx[i + m * col] = ubx[i + m * col] = decimal_center(box)[i]
                 lbx[m * n + i + m * col] = ubx[m * n + i + m * col] = options.w_min
         for sl, lo in zip(self._z_slices, _epigraph_floor(task)):
             lbx[sl] = np.tile(lo, self.n_pieces)
@@ -389,7 +390,7 @@ class ProposedSynthesizer:
         for key, box, col in (("start", task.start, 0), ("target", task.target, n - 1)):
             for i in snap[key]:
                 W[i, col] = options.w_min
-                C[i, col] = box.center[i]
+                C[i, col] = decimal_center(box)[i]
         xs[: m * n], xs[m * n: 2 * m * n] = C.ravel(order="F"), W.ravel(order="F")
         xs = self._polish_lift(task, xs, C, W, mats)
         g = np.asarray(self._g_fun(xs, p_val)).ravel()

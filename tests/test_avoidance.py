@@ -72,17 +72,29 @@ def test_sampled_form_clips_a_corner_between_samples_and_subdivision_does_not(co
     assert _dense_hits(sub.tube, task).size == 0
 
 
-def test_paper_scenario_passes_the_certificate_at_tolerance_zero_but_for_rounding(config, task, bounds):
-    """Every condition holds at tolerance 0 except T(0) in S, which the config's decimals make
-    infeasible by 3e-17 m (0.9 - 0.1 < 2 * 0.4 in binary): the synthesis pins that end point."""
+def test_paper_scenario_passes_the_certificate_at_tolerance_zero(config, task, bounds):
+    """Every condition holds at tolerance 0. T(0) in S is decided in the config's decimals:
+    S is exactly 2 w_min wide on y2, which binary arithmetic would miss by 3e-17 m."""
     options = ProposedOptions.from_section(config["synthesis"]["proposed"])
     result = synthesize_proposed(task, bounds, options, u_max=config["controller"]["u_max"])
     assert result.success and result.avoidance["form"] == "subdivision"
     cert = _certify(result, task, bounds, options, u_max=config["controller"]["u_max"])
-    failed = {k: c.worst for k, c in cert.conditions.items() if not c.passed}
-    assert set(failed) <= {"start_set"} and all(v > -1e-15 for v in failed.values()), failed
-    assert _certify(result, task, bounds, options, u_max=config["controller"]["u_max"], tol=1e-15).passed
+    assert cert.passed, {k: c.worst for k, c in cert.conditions.items() if not c.passed}
+    assert cert.conditions["start_set"].worst == 0.0  # touches S exactly, as the decimals say
     assert _dense_hits(result.tube, task).size == 0
+
+
+def test_a_binary_miss_of_the_decimals_is_still_a_miss(config, task, bounds):
+    """The decimal reading of the end points does not hide a real excess: one ulp of width
+    beyond S fails at tolerance 0."""
+    options = ProposedOptions.from_section(config["synthesis"]["proposed"])
+    result = synthesize_proposed(task, bounds, options, u_max=config["controller"]["u_max"])
+    W = result.tube.width_points.copy()
+    W[1, 0] = np.nextafter(W[1, 0], np.inf)
+    tube = type(result.tube)(result.tube.center_points, W, result.tube.t_c)
+    cert = certify(tube, task, w_min=options.w_min, u_max=1.0, alpha=bounds.alpha(options.alpha_mode),
+                   beta=bounds.beta(), feasibility_tol=0.0)
+    assert not cert.conditions["start_set"].passed and cert.conditions["start_set"].worst < 0.0
 
 
 def test_a_task_with_room_passes_the_certificate_at_tolerance_zero(config, task, bounds):
@@ -177,3 +189,21 @@ def test_every_inequality_keeps_the_margin(config, task, bounds):
     options = dataclasses.replace(ProposedOptions.from_section(config["synthesis"]["proposed"]), alpha_mode="conservative")
     result = synthesize_proposed(task, bounds, options, u_max=0.8)
     assert np.all(result.actuator_margin >= 0.5 * MARGIN), result.actuator_margin
+
+
+SHIPPED = ["config/config.yaml", "config/scenarios/omni_acceleration.yaml", "config/scenarios/aerial_3d.yaml"]
+
+
+@pytest.mark.parametrize("path", SHIPPED)
+def test_every_shipped_scenario_passes_at_tolerance_zero_and_densely(path):
+    """Issue: every shipped scenario's proposed tube passes the certificate at tolerance 0 and
+    a dense check at 1 ms finds no time at which its box meets an obstacle."""
+    import stt
+
+    scenario = stt.load_scenario(path)
+    result = stt.synthesize(scenario, method="proposed")
+    task, bounds, options = scenario.task, scenario.require("bounds"), scenario.options_for("proposed")
+    cert = certify(result.tube, task, w_min=options.w_min, u_max=scenario.require("u_max"),
+                   alpha=bounds.alpha(options.alpha_mode), beta=bounds.beta(), feasibility_tol=0.0)
+    assert cert.passed, {k: c.worst for k, c in cert.conditions.items() if not c.passed}
+    assert _dense_hits(result.tube, task).size == 0
