@@ -91,13 +91,13 @@ def test_an_environment_reruns_alone_as_an_ordinary_config(small):
 
 
 def test_c1_conservative_alpha_stays_within_u_max_wherever_it_is_feasible(small):
-    # Measured: 28 of 28 feasible environments (12 of 40 infeasible).
+    # Measured: 29 of 29 feasible environments (11 of 40 infeasible).
     c = small[1]["C1"]["proposed-conservative"]
     assert c["holds"] == c["of"] > 0
 
 
-@pytest.mark.xfail(strict=True, reason="C1 with the paper's alpha = g_up + g_low: measured 10 of 32 feasible "
-                                       "environments within u_max (31 %, 95 % CI 16-47 %; 8 of 40 infeasible)")
+@pytest.mark.xfail(strict=True, reason="C1 with the paper's alpha = g_up + g_low: measured 10 of 33 feasible "
+                                       "environments within u_max (30 %, 95 % CI 15-45 %; 7 of 40 infeasible)")
 def test_c1_paper_alpha_stays_within_u_max(small):
     c = small[1]["C1"]["proposed"]
     assert c["holds"] == c["of"]
@@ -118,17 +118,17 @@ def test_c3_reduction_about_50_percent_against_the_default_baseline(small):
 
 
 def test_c3_reduction_against_the_authors_baseline_meets_the_reading_in_most_environments(small):
-    # Measured: 65 % (95 % CI 48-81 %) of 31 compared environments, median reduction 43 %
+    # Measured: 62 % (95 % CI 47-78 %) of 32 compared environments, median reduction 43 %
     # (95 % CI 40-48 %).
     c = small[1]["C3"]["proposed vs das-authors-0.6"]
     assert c["share_claim"]["value"] >= 0.5 and c["median"]["value"] >= 0.4
 
 
 @pytest.mark.parametrize("method", [
-    pytest.param("proposed", marks=pytest.mark.xfail(strict=True, reason="C4, paper alpha: measured 7 of 32 "
-                                                                           "environments with no tube exit (22 %)")),
+    pytest.param("proposed", marks=pytest.mark.xfail(strict=True, reason="C4, paper alpha: measured 7 of 33 "
+                                                                           "environments with no tube exit (21 %)")),
     pytest.param("proposed-conservative", marks=pytest.mark.xfail(strict=True, reason="C4, conservative alpha: "
-                                                                   "measured 8 of 28 with no tube exit (29 %)")),
+                                                                   "measured 8 of 29 with no tube exit (28 %)")),
 ])
 def test_c4_saturated_ppc_stays_in_the_tube_under_bounded_disturbances(small, method):
     c = small[1]["C4"][method]
