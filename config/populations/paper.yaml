@@ -27,7 +27,7 @@ population:
   name: paper
   size: 1000
   seed: 0
-  batch_size: 25
+  batch_size: 50
   obstacles:
     # "1-3 box obstacles between S and T"; sides around the 0.8-1.0 m of our paper config.
     count: [1, 3]
