@@ -140,9 +140,19 @@ def _coefficient_vars(prefix: str, m: int, degree: int, ctx: z3.Context) -> list
     return [[z3.Real(f"{prefix}_{i}_{j}", ctx) for j in range(degree + 1)] for i in range(m)]
 
 
+_NUMERALS: dict[tuple[int, Fraction], z3.RatNumRef] = {}
+
+
 def _q(value: Fraction, ctx: z3.Context) -> z3.RatNumRef:
-    """The exact rational ``value`` as a Z3 numeral (``"n/d"``, no float rounding)."""
-    return z3.RealVal(str(value), ctx)
+    """The exact rational ``value`` as a Z3 numeral (``"n/d"``, no float rounding).
+
+    Numerals are made once per context and value (Z3 shares equal terms anyway; building
+    them through the Python API is what costs); the cache is cleared by each synthesis."""
+    key = (id(ctx), value)
+    ref = _NUMERALS.get(key)
+    if ref is None:
+        ref = _NUMERALS[key] = z3.RealVal(str(value), ctx)
+    return ref
 
 
 def _poly_at(coeffs: list[z3.ArithRef], tau: Fraction) -> z3.ArithRef:
@@ -183,17 +193,20 @@ def _diagonal_outside(lower: list, upper: list, obstacle: Polytope) -> z3.BoolRe
     return z3.And(outside(lower), outside(upper))
 
 
-def _constraints(task: Task, options: DasOptions, lower_vars: list, upper_vars: list) -> tuple[list[z3.BoolRef], int]:
+def _sampled_bounds(task: Task, options: DasOptions, lower_vars: list, upper_vars: list) -> list[tuple]:
+    """``(tau, L(tau), U(tau))`` at every sample: the bounds as Z3 terms, linear in the coefficients."""
+    return [(s, [_poly_at(c, s) for c in lower_vars], [_poly_at(c, s) for c in upper_vars])
+            for s in _sample_points(task.t_c, options.sample_dt, options.time_basis)]
+
+
+def _constraints(task: Task, options: DasOptions, samples: list[tuple]) -> tuple[list[z3.BoolRef], int]:
     """All sampled constraints of the baseline and the number of samples."""
-    points = _sample_points(task.t_c, options.sample_dt, options.time_basis)
-    first, last = points[0], points[-1]
-    ctx = lower_vars[0][0].ctx
+    first, last = samples[0][0], samples[-1][0]
+    ctx = samples[0][1][0].ctx
     eta_min, eta_max = _q(_exact(options.eta_min), ctx), _q(_exact(options.eta_max), ctx)
     avoid = _box_outside if options.obstacle_test == "box" else _diagonal_outside
     out: list[z3.BoolRef] = []
-    for s in points:
-        lower = [_poly_at(c, s) for c in lower_vars]
-        upper = [_poly_at(c, s) for c in upper_vars]
+    for s, lower, upper in samples:
         if s == first:
             out += _box_inside(lower, upper, task.start)
             out += [lo + hi == _q(2 * _exact(y), ctx) for lo, hi, y in zip(lower, upper, task.y0, strict=True)]
@@ -202,16 +215,16 @@ def _constraints(task: Task, options: DasOptions, lower_vars: list, upper_vars: 
         for lo, hi in zip(lower, upper, strict=True):
             out += [hi - lo > eta_min, hi - lo < eta_max]
         out += [avoid(lower, upper, obs) for obs in task.obstacles]
-    return out, len(points)
+    return out, len(samples)
 
 
-def _workspace_constraints(task: Task, options: DasOptions, lower_vars: list, upper_vars: list) -> list[z3.BoolRef]:
+def _workspace_constraints(task: Task, samples: list[tuple]) -> list[z3.BoolRef]:
     """The box inside ``task.workspace`` at every sample (empty without a workspace)."""
     if task.workspace is None:
         return []
     out: list[z3.BoolRef] = []
-    for s in _sample_points(task.t_c, options.sample_dt, options.time_basis):
-        out += _box_inside([_poly_at(c, s) for c in lower_vars], [_poly_at(c, s) for c in upper_vars], task.workspace)
+    for _, lower, upper in samples:
+        out += _box_inside(lower, upper, task.workspace)
     return out
 
 
@@ -246,8 +259,10 @@ def synthesize_das(task: Task, options: DasOptions) -> DasResult:
     ctx = z3.Context()
     lower_vars = _coefficient_vars("L", m, options.degree, ctx)
     upper_vars = _coefficient_vars("U", m, options.degree, ctx)
-    constraints, n_samples = _constraints(task, options, lower_vars, upper_vars)
-    workspace = _workspace_constraints(task, options, lower_vars, upper_vars)
+    _NUMERALS.clear()
+    samples = _sampled_bounds(task, options, lower_vars, upper_vars)
+    constraints, n_samples = _constraints(task, options, samples)
+    workspace = _workspace_constraints(task, samples)
     solver = _solver(options, ctx)
     solver.add(constraints)
     t1 = time.perf_counter()
