@@ -65,6 +65,7 @@ import numpy as np
 
 from . import avoidance as av
 from .options import ProposedOptions
+from .separation import decimal_center
 from .synthesis_parts import (
     MARGIN,
     SynthesisResult,
@@ -76,7 +77,6 @@ from .synthesis_parts import (
     _raise_failure,
     _sample_count,
 )
-from .separation import decimal_center
 from .task import SystemBounds, Task, as_axis_vector
 from .tube import BernsteinTube
 
