@@ -54,6 +54,9 @@ class Scenario:
     bounds: SystemBounds | None = None
     u_max: tuple[float, ...] | None = None
     controller: PPController | None = None
+    #: For a cascade (N >= 2): the bounds of Assumptions 1-2 and ``e_bar`` of every stage
+    #: (:func:`stt.stage_bounds.limits_from_config`), which the stage conditions read.
+    stage_limits: tuple | None = None
     simulation: SimulationOptions | None = None
     options: Mapping[str, Any] = field(default_factory=dict)
     methods: tuple[str, ...] = ()
@@ -73,11 +76,13 @@ class Scenario:
         bounds = system_bounds_from_config(cfg, m) if "f_up" in system_section else None
         ctrl = cfg.get("controller") or {}
         u_max = tuple(as_axis_vector(ctrl["u_max"], "controller.u_max", m)) if "u_max" in ctrl else None
-        controller = None
+        controller, stage_limits = None, None
         if ctrl.get("stages"):
             from .backstepping import cascade_from_config
+            from .stage_bounds import limits_from_config
 
             controller = cascade_from_config(ctrl, m)
+            stage_limits = limits_from_config(system_section, ctrl, m) if bounds is not None else None
         elif "K" in ctrl and u_max is not None:
             controller = PPController(tuple(as_axis_vector(ctrl["K"], "controller.K", m)), u_max)
         simulation = SimulationOptions.from_section(cfg["simulation"], m) if "simulation" in cfg else None
@@ -87,7 +92,7 @@ class Scenario:
             options[name] = method.options_type.from_section(section)
             method.check(options[name], task)
         scenario = cls(config=cfg, task=task, system=system, bounds=bounds, u_max=u_max, controller=controller,
-                       simulation=simulation, options=options, methods=tuple(cfg.get("methods") or ()))
+                       stage_limits=stage_limits, simulation=simulation, options=options, methods=tuple(cfg.get("methods") or ()))
         scenario._check()
         return scenario
 
@@ -114,7 +119,8 @@ class Scenario:
         if not self.task.start.contains_point(y_init):
             raise ValueError(f"simulation.initial_state: the output {y_init.tolist()} is not inside task.start_set")
         if self.bounds is not None:
-            check_bounds(self.system, self.bounds, x0=x0, t_c=self.task.t_c)
+            later = self.stage_limits[1:] if self.stage_limits is not None else None
+            check_bounds(self.system, self.bounds, x0=x0, t_c=self.task.t_c, later=later)
 
     def require(self, part: str):
         """The part ``part`` (``system``, ``bounds``, ``u_max``, ``controller``, ``simulation``),

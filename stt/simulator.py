@@ -10,7 +10,7 @@ controller sample or after any RK4 step, which is recorded as an event
 nothing is ever NaN.
 
 An N-th order cascade (:class:`~stt.backstepping.BacksteppingController`, on a model with
-``order`` and ``stages``, :mod:`stt.cascade_models`) is evaluated on the model's stage
+``order`` and ``stages``, :mod:`stt.systems`) is evaluated on the model's stage
 states at each sample; a run whose stage-``i >= 2`` error leaves its funnel stops there
 with an event of kind ``funnel_exit`` (with its ``stage``), as the law is not defined
 beyond it.

@@ -32,7 +32,7 @@ import numpy as np
 from .backstepping import BacksteppingController, slope_bound
 from .bernstein import derivative
 
-__all__ = ["StageLimits", "StageReport", "StageRows", "TubeRates", "limits_from_section", "stage_report", "stage_rows", "tube_rates"]
+__all__ = ["StageLimits", "StageReport", "StageRows", "TubeRates", "limits_from_config", "stage_report", "stage_rows", "tube_rates"]
 
 _ALPHA_MODES = ("paper", "conservative")
 
@@ -253,24 +253,25 @@ def stage_rows(controller: BacksteppingController, limits: Sequence[StageLimits]
     return StageRows(stage1_rhs=stage1_rhs, psi1=psi1 if N > 1 else np.zeros(m), a1_cap=cap, later_rhs=later_rhs)
 
 
-def limits_from_section(section, m: int, *, where: str = "system") -> tuple[StageLimits, ...]:
-    """Stage bounds from a ``system`` mapping with ``stages``, a list of ``N`` entries
-    ``{f_up, g_up, g_low, d_up, e_bar}`` (scalars apply to every axis)."""
-    stages = section.get("stages") if isinstance(section, dict) else None
-    if not isinstance(stages, list) or not stages:
-        raise ValueError(f"{where}.stages: expected a non-empty list of stages")
+def limits_from_config(system, controller, m: int) -> tuple[StageLimits, ...]:
+    """Stage bounds from validated ``system`` and ``controller`` sections: stage 1 from
+    ``system.{f_up, g_up, g_low, d_up}`` and ``controller.e_bar``, stage ``j + 2`` from
+    ``system.stages[j]`` and ``controller.stages[j].e_bar`` (scalars apply to every axis);
+    errors name the key."""
+    later = controller.get("stages") or []
+    bounds = system.get("stages") or []
+    if len(bounds) != len(later):
+        raise ValueError(f"system.stages: controller.stages lists {len(later)} stage(s) after the first, "
+                         f"system.stages gives the bounds of {len(bounds)}; one entry per stage is needed")
     out = []
-    for i, entry in enumerate(stages):
-        at = f"{where}.stages[{i}]"
-        if not isinstance(entry, dict):
-            raise ValueError(f"{at}: expected a mapping, got {type(entry).__name__}")
-        keys = ("f_up", "g_up", "g_low", "d_up", "e_bar")
-        unknown = sorted(set(entry) - set(keys))
-        if unknown:
-            raise ValueError(f"{at}.{unknown[0]}: unknown key (allowed: {', '.join(sorted(keys))})")
-        missing = [k for k in keys if k not in entry]
-        if missing:
-            raise ValueError(f"{at}.{missing[0]}: required field is missing")
-        vals = {k: tuple(_vector(entry[k], f"{at}.{k}", m)) for k in keys}
-        out.append(StageLimits(**vals, where=at))
+    for k, (sec, ctrl, at) in enumerate([(system, controller, "system")]
+                                        + [(b, c, f"system.stages[{j}]") for j, (b, c) in enumerate(zip(bounds, later))]):
+        e_at = "controller.e_bar" if k == 0 else f"controller.stages[{k - 1}].e_bar"
+        if "e_bar" not in ctrl:
+            raise ValueError(f"{e_at}: required field is missing")
+        e_bar = _vector(ctrl["e_bar"], e_at, m)
+        if np.any(e_bar >= 1.0):
+            raise ValueError(f"{e_at}: must be < 1, got {e_bar.tolist()}")
+        vals = {key: tuple(_vector(sec[key], f"{at}.{key}", m)) for key in ("f_up", "g_up", "g_low", "d_up")}
+        out.append(StageLimits(**vals, e_bar=tuple(e_bar), where=at))
     return tuple(out)

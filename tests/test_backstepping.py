@@ -24,7 +24,7 @@ from stt.backstepping import (
     stage_law,
 )
 from stt.control import PPController
-from stt.stage_bounds import StageLimits, TubeRates, limits_from_section, stage_report, stage_rows, tube_rates
+from stt.stage_bounds import StageLimits, TubeRates, limits_from_config, stage_report, stage_rows, tube_rates
 from stt.tube import BernsteinTube
 
 RNG_SEED = 20261214
@@ -246,13 +246,21 @@ def test_report_needs_the_saturated_law():
         stage_rows(ctrl, _limits(1, n=1))
 
 
-def test_limits_from_section_names_the_key():
-    sec = {"stages": [{"f_up": 0.0, "g_up": 1.0, "g_low": 1.0, "d_up": 0.05, "e_bar": 0.9}]}
-    assert limits_from_section(sec, 3)[0].d_up == (0.05,) * 3
-    with pytest.raises(ValueError, match=r"system\.stages\[0\]\.e_bar: required"):
-        limits_from_section({"stages": [{"f_up": 0.0, "g_up": 1.0, "g_low": 1.0, "d_up": 0.05}]}, 2)
-    with pytest.raises(ValueError, match=r"system\.stages\[0\]\.e_bar: must be < 1"):
-        limits_from_section({"stages": [{"f_up": 0.0, "g_up": 1.0, "g_low": 1.0, "d_up": 0.0, "e_bar": 1.0}]}, 2)
+def test_limits_from_config_names_the_key():
+    system = {"f_up": 0.0, "g_up": 1.0, "g_low": 1.0, "d_up": 0.05, "stages": [{"f_up": 0.0, "g_up": 1.0, "g_low": 0.5, "d_up": 0.0}]}
+    controller = {"e_bar": 0.8, "stages": [{"e_bar": [0.7, 0.6, 0.5]}]}
+    first, second = limits_from_config(system, controller, 3)
+    assert first.d_up == (0.05,) * 3 and first.e_bar == (0.8,) * 3 and first.where == "system"
+    assert second.g_low == (0.5,) * 3 and second.e_bar == (0.7, 0.6, 0.5) and second.where == "system.stages[0]"
+    with pytest.raises(ValueError, match=r"controller\.stages\[0\]\.e_bar: required"):
+        limits_from_config(system, {"e_bar": 0.8, "stages": [{}]}, 2)
+    with pytest.raises(ValueError, match=r"controller\.e_bar: must be < 1"):
+        limits_from_config(system, {"e_bar": 1.0, "stages": [{"e_bar": 0.9}]}, 2)
+    with pytest.raises(ValueError, match=r"system\.stages: controller\.stages lists 2 stage\(s\)"):
+        limits_from_config(system, {"e_bar": 0.9, "stages": [{"e_bar": 0.9}] * 2}, 2)
+    with pytest.raises(ValueError, match=r"system\.stages\[0\]\.g_low: expected 2 values"):
+        limits_from_config({**system, "stages": [{"f_up": 0.0, "g_up": 1.0, "g_low": [1.0] * 3, "d_up": 0.0}]},
+                           {"e_bar": 0.9, "stages": [{"e_bar": 0.9}]}, 2)
 
 
 # --- closed loop on a double integrator (test harness) -----------------------------------

@@ -1,4 +1,4 @@
-"""Tests for stt.cascade_models: the omnidirectional robot with acceleration inputs (N = 2).
+"""Tests for the N = 2 model of stt.systems: the omnidirectional robot with acceleration inputs.
 
 The closed loop runs in a small RK4 loop local to this file (a test harness for the
 model and the cascade, not a simulator of the package).
@@ -7,13 +7,14 @@ model and the cascade, not a simulator of the package).
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from stt.backstepping import BacksteppingController, StageFunnel
-from stt.cascade_models import OmnidirectionalAcceleration
 from stt.stage_bounds import StageLimits, stage_report, tube_rates
+from stt.systems import OmnidirectionalAcceleration
 from stt.tube import BernsteinTube
 
 
@@ -80,3 +81,53 @@ def test_turning_robot_tracks_a_tube_with_accelerations_when_the_conditions_hold
     max_e, max_u = _closed_loop(model, ctrl, tube, x0, dt=2e-3, disturbance=dist)
     assert np.all(max_e < 0.9), max_e
     assert max_u < 10.0
+
+
+# --- the cascade's config: schema defaults, stage bounds checked against the model ------------
+
+N2 = Path(__file__).resolve().parents[1] / "config" / "scenarios" / "omni_acceleration.yaml"
+PAPER = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
+
+
+def _n2(**overrides):
+    from stt.config import load_config
+
+    return load_config(N2, overrides=overrides)
+
+
+def test_the_schema_gives_e_bar_only_to_a_cascade():
+    import yaml
+
+    from stt.config import load_config, validate_config
+
+    assert "e_bar" not in load_config(PAPER)["controller"]  # the paper run's config is unchanged
+    raw = yaml.safe_load(N2.read_text())
+    del raw["controller"]["e_bar"], raw["controller"]["stages"][0]["e_bar"], raw["system"]["stages"][0]["d_up"]
+    cfg = validate_config(raw)
+    assert cfg["controller"]["e_bar"] == 0.9 and cfg["controller"]["stages"][0]["e_bar"] == 0.9
+    assert cfg["system"]["stages"][0]["d_up"] == 0.0
+
+
+@pytest.mark.parametrize("key, value, message", [
+    ("controller.e_bar", 1.0, r"controller\.e_bar: \[1\.0, 1\.0\] is not valid"),
+    ("controller.stages[0].e_bar", [0.9, -0.1], r"controller\.stages\[0\]\.e_bar: \[0\.9, -0\.1\] is not valid"),
+    ("system.u3", 0.05, r"system\.stages\[0\]\.g_low\[0\]: 1 claims more than the omnidirectional_acceleration "
+                        r"model gives; it must be at most 0\.93"),
+    ("system.stages[0].d_up", [0.0, 0.0, 0.0], r"system\.stages\[0\]\.d_up: expected 2 values"),
+    ("system.stages", [], r"system\.stages: controller\.stages lists 1 stage\(s\) after the first"),
+])
+def test_bad_cascade_config_names_the_field(key, value, message):
+    from stt.config import ConfigError
+
+    with pytest.raises(ConfigError, match=message):
+        _n2(**{key: value})
+
+
+def test_the_scenario_carries_every_stage_s_limits():
+    import stt
+
+    scenario = stt.load_scenario(N2)
+    first, second = scenario.stage_limits
+    assert first.d_up == (0.075, 0.152) and first.e_bar == (0.9, 0.9)
+    assert second.d_up == (0.0, 0.0) and second.where == "system.stages[0]"
+    assert stt.load_scenario(PAPER).stage_limits is None

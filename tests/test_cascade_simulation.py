@@ -9,14 +9,13 @@ import numpy as np
 import pytest
 
 from stt.backstepping import BacksteppingController, StageFunnel
-from stt.cascade_models import OmnidirectionalAcceleration
 from stt.control import PPController
 from stt.disturbance import Disturbance
 from stt.records import Status
 from stt.robustness import monte_carlo
 from stt.simulator import SimulationOptions, simulate
 from stt.stage_bounds import StageLimits, stage_report, tube_rates
-from stt.systems import SingleIntegrator
+from stt.systems import OmnidirectionalAcceleration, SingleIntegrator
 from stt.tube import BernsteinTube
 
 C = np.array([[0.0, 0.5, 1.0, 1.5], [0.0, 0.2, 0.6, 1.0]])

@@ -38,7 +38,7 @@ task:
 # (single-integrator output). d_up is the bound of simulation.disturbance below
 # (|d_i| of the constant disturbance found by the replay).
 system:
-  # New: the robot with acceleration inputs (stt.cascade_models), heading fixed (u3 = 0).
+  # New: the robot with acceleration inputs (stt.systems), heading fixed (u3 = 0).
   model: omnidirectional_acceleration
   # New: p_2 of eq. stt_derived_actuator_constr, the start of the stage-2 funnel
   # (controller.stages[0].p): stage 1's row charges g_up p_2 for the velocity error.
@@ -47,6 +47,10 @@ system:
   g_up: [1.0, 1.0]
   g_low: [1.0, 1.0]
   d_up: [0.075, 0.152]
+  # New: the bounds of stage 2, v' = R2(x3) a + d_2 (u3 = 0: G_2 = I); the simulation's
+  # disturbance acts on the output stage only (d_2 = 0, the default of d_up).
+  stages:
+    - {f_up: [0.0, 0.0], g_up: [1.0, 1.0], g_low: [1.0, 1.0], d_up: [0.0, 0.0]}
 
 controller:
   # Section Comparison: K = diag(1.5, 1.5).
@@ -54,12 +58,15 @@ controller:
   # Section Comparison: u_1,max = u_2,max = 1.0 m/s; with N = 2 the limit of the
   # virtual control u_1, the velocity command.
   u_max: [1.0, 1.0]
+  # New: |e_1| <= 0.9, the premise of sup |psi_1| in the stage bounds (and e_bar = 0.9
+  # for stage 2 below; docs/design.md section 13).
+  e_bar: [0.9, 0.9]
   # New: stage 2, the velocity loop. u_max: the acceleration limit, 6 m/s^2, the first
   # multiple of 0.5 at or above the 5.9 m/s^2 at which both stage conditions hold for this
   # config's tube (tests/test_cascade_simulation.py); the funnel from 0.5 m/s to 0.1 m/s at
   # rate 1/s; K = 2.
   stages:
-    - {K: [2.0, 2.0], u_max: [6.0, 6.0], p: [0.5, 0.5], q: [0.1, 0.1], mu: [1.0, 1.0]}
+    - {K: [2.0, 2.0], u_max: [6.0, 6.0], p: [0.5, 0.5], q: [0.1, 0.1], mu: [1.0, 1.0], e_bar: [0.9, 0.9]}
 
 synthesis:
   proposed:

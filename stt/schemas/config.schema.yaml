@@ -84,6 +84,28 @@ properties:
       g_low: {$ref: "#/definitions/posvector"}
       d_up: {$ref: "#/definitions/nonnegvector"}
       p2: {$ref: "#/definitions/nonnegvector"}
+      stages:
+        description: >-
+          Bounds of Assumptions 1-2 for stages 2..N of an N-th order model (one entry per
+          entry of controller.stages); f_up, g_up, g_low and d_up above are stage 1's. Each
+          is checked against the model's own bounds for that stage, like stage 1's.
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required: [f_up, g_up, g_low]
+          properties:
+            f_up: {description: "|f_i| <= f_up per axis.", $ref: "#/definitions/nonnegvector"}
+            g_up: {description: "|G_i| <= g_up per axis.", $ref: "#/definitions/posvector"}
+            g_low: {description: "g_low <= lambda_min(sym G_i) per axis.", $ref: "#/definitions/posvector"}
+            d_up:
+              description: >-
+                |d_i| <= d_up; a number applies to every axis. The simulation's disturbance
+                acts on stage 1 only, so 0 is the default.
+              oneOf:
+                - {$ref: "#/definitions/nonneg"}
+                - {$ref: "#/definitions/nonnegvector"}
+              default: 0.0
   controller:
     type: object
     additionalProperties: false
@@ -91,6 +113,14 @@ properties:
     properties:
       K: {$ref: "#/definitions/posvector"}
       u_max: {$ref: "#/definitions/posvector"}
+      e_bar:
+        description: >-
+          For N >= 2: the bound on |e_1| over which sup |psi_1| of the stage bounds is taken
+          (docs/design.md section 13), a premise in [0, 1); a number applies to every axis.
+          Defaulted (0.9) only when stages is given.
+        oneOf:
+          - {type: number, minimum: 0, exclusiveMaximum: 1}
+          - {type: array, items: {type: number, minimum: 0, exclusiveMaximum: 1}, minItems: 1}
       stages:
         description: >-
           Stages 2..N of the backstepping cascade (stt.backstepping) for an N-th order model;
@@ -108,6 +138,18 @@ properties:
             p: {$ref: "#/definitions/posvector"}
             q: {$ref: "#/definitions/posvector"}
             mu: {$ref: "#/definitions/nonnegvector"}
+            e_bar:
+              description: >-
+                The bound on |e_i| over which sup |psi_i| is taken (unused for the last
+                stage), in [0, 1); a number applies to every axis.
+              oneOf:
+                - {type: number, minimum: 0, exclusiveMaximum: 1}
+                - {type: array, items: {type: number, minimum: 0, exclusiveMaximum: 1}, minItems: 1}
+              default: 0.9
+    # e_bar of stage 1 only for a cascade: a default for every config would change the
+    # paper run's validated config and so its logs.
+    if: {required: [stages]}
+    then: {properties: {e_bar: {default: 0.9}}}
   synthesis:
     type: object
     additionalProperties: false
