@@ -82,8 +82,8 @@ def _as_result(tube) -> MethodResult:
 def certify(scenario: Scenario, tube, *, method: str | None = None, out=None):
     """All-t certificate (:func:`stt.certificate.certify`) of ``tube`` (a result of
     :func:`synthesize` or a tube file) against the scenario's task, bounds and ``u_max``,
-    with the width bound and ``alpha`` reading of the tube's method (its ``method`` block);
-    with ``out``, JSON.
+    with the width bound and ``alpha`` reading of the tube's method (its ``method`` block),
+    and for an N-th order cascade the conditions of stages 2..N; with ``out``, JSON.
 
     ``method`` names the method whose reading (from the scenario's options) certifies a
     tube that has no block, e.g. one written by hand or the paper's published tube; for a
@@ -105,8 +105,10 @@ def certify(scenario: Scenario, tube, *, method: str | None = None, out=None):
         raise ValueError(f"{where}: no method block (name, w_min, alpha_mode) to certify with; name the method "
                          f"whose width bound and actuator reading apply (--method, one of {', '.join(methods.names())})")
     bounds = scenario.require("bounds")
+    stages = None if scenario.stage_limits is None else (scenario.controller_for(saturated=True), scenario.stage_limits,
+                                                          block["alpha_mode"])
     cert = certify_tube(record.tube, scenario.task, w_min=float(block["w_min"]), u_max=list(scenario.require("u_max")),
-                        alpha=bounds.alpha(block["alpha_mode"]).tolist(), beta=bounds.beta().tolist())
+                        alpha=bounds.alpha(block["alpha_mode"]).tolist(), beta=bounds.beta().tolist(), stages=stages)
     if out is not None:
         save_certificate(cert, out)
     return cert

@@ -28,6 +28,9 @@ condition              what is proved (paper equation)
                        TRUE sup and inf (eq. ``stt_opt_actuator_constraints`` read through eq.
                        ``stt_derived_actuator_constr``); informational: the pointwise
                        ``max_t (|cdot_i(t)| - wdot_i(t))``, which is never larger
+``stage:<i>``          N >= 2 only: stage ``i``'s condition (eq. ``control_authority_stagei``) with
+                       the certified bounds on ``sup |cdot|``, ``sup |wdot|``, ``inf wdot`` and
+                       ``inf w`` (:mod:`stt.certificate_stages`)
 =====================  ==============================================================================
 
 ``center_speed`` and ``width_rate`` are measurements (status ``informational``, always
@@ -423,13 +426,14 @@ def _positive(value, name: str) -> float:
 
 
 def certify(tube, task: Task, *, w_min: float, u_max, alpha, beta, tol: float = 1e-4, max_depth: int = 30,
-            feasibility_tol: float = 1e-6) -> Certificate:
+            feasibility_tol: float = 1e-6, stages=None) -> Certificate:
     """Prove or refute every condition (module docstring) for all ``t in [0, t_c]``.
 
     ``tube`` is a :class:`~stt.tube.BernsteinTube` or :class:`~stt.tube.MonomialBoundsTube`
     (anything with ``bernstein_form()``, ``t_c`` and ``to_dict()``); ``u_max``, ``alpha`` and
     ``beta`` are scalars or one number per output axis.  The tube's ``t_c`` is the horizon;
-    a task ``t_c`` that differs is an error.
+    a task ``t_c`` that differs is an error.  ``stages`` is ``(controller, limits,
+    alpha_mode)`` of an N-th order cascade (:mod:`stt.certificate_stages`), or ``None``.
     """
     w_min = float(w_min)
     if not math.isfinite(w_min):
@@ -473,6 +477,17 @@ def certify(tube, task: Task, *, w_min: float, u_max, alpha, beta, tol: float = 
     cond["center_speed"] = center
     cond["width_rate"] = width_rate
     cond["actuator"] = _actuator(raw, alpha, beta, u_max, feasibility_tol)
+    params = {"w_min": w_min, "u_max": u_max, "alpha": alpha, "beta": beta}
+    if stages is not None:
+        from .certificate_stages import stage_conditions, stage_parameters
+        from .stage_bounds import TubeRates
+
+        width = cond["width"].data
+        wabs, wabs_up, _ = _abs_max(derivative(W) / t_c, tol, max_depth)  # sup |wdot|
+        bound = TubeRates(raw["speed_upper"], raw["wrate_lower"], wabs_up, width["per_axis_lower_bound"])
+        attained = TubeRates(raw["speed"], raw["wrate"], wabs, width["per_axis_min"])
+        cond.update(stage_conditions(bound, attained, *stages, slack=feasibility_tol))
+        params["stages"] = stage_parameters(*stages)
 
     tube_doc = tube.to_dict()
     return Certificate(
@@ -481,7 +496,7 @@ def certify(tube, task: Task, *, w_min: float, u_max, alpha, beta, tol: float = 
         tube_kind=str(tube_doc.get("kind", type(tube).__name__)),
         tube=json_safe(tube_doc),
         task=task,
-        parameters=json_safe({"w_min": w_min, "u_max": u_max, "alpha": alpha, "beta": beta}),
+        parameters=json_safe(params),
         tolerance=tol,
         feasibility_tol=feasibility_tol,
         max_depth=max_depth,

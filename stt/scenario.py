@@ -33,7 +33,8 @@ __all__ = ["Scenario", "SIMULATION_KEYS", "CERTIFICATE_KEYS"]
 #: What a simulation reads (and its MCAP log records): the system model, not its bounds.
 SIMULATION_KEYS = ("task", "system.model", "system.u3", "controller", "simulation")
 #: What a certificate reads besides the tube (whose ``method`` block gives ``w_min`` and ``alpha_mode``).
-CERTIFICATE_KEYS = ("task", "system", "controller.u_max")
+#: ``controller.K``, ``e_bar`` and ``stages`` enter only the conditions of stages 2..N (N >= 2).
+CERTIFICATE_KEYS = ("task", "system", "controller.u_max", "controller.K", "controller.e_bar", "controller.stages")
 
 _SECTIONS = {
     "system": "system (model and bounds)",

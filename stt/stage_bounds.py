@@ -32,7 +32,7 @@ import numpy as np
 from .backstepping import BacksteppingController, slope_bound
 from .bernstein import derivative
 
-__all__ = ["StageLimits", "StageReport", "StageRows", "TubeRates", "limits_from_config", "stage_report", "stage_rows", "tube_rates"]
+__all__ = ["StageInfeasible", "StageLimits", "StageReport", "StageRows", "TubeRates", "later_row", "limits_from_config", "stage_report", "stage_rows", "tube_rates"]
 
 _ALPHA_MODES = ("paper", "conservative")
 
@@ -181,60 +181,76 @@ def stage_report(controller: BacksteppingController, limits: Sequence[StageLimit
     return StageReport(varphi=varphi, zdot=zdot, a=a, rhs=rhs)
 
 
+def later_row(psi1, cap, cdot_max, wdot_abs, w_low):
+    """The left side ``g`` of a stage-``i >= 2`` row, ``g <= later_rhs`` (:class:`StageRows`):
+    ``psi_1 (cdot_max + sup|w'|) - A_i inf w``, elementwise with ``+``, ``-`` and ``*`` only,
+    so that it takes arrays or a synthesis's symbols (this module imports no solver)."""
+    return psi1 * (cdot_max + wdot_abs) - cap * w_low
+
+
 @dataclass(frozen=True)
 class StageRows:
     """The conditions as rows linear in the tube's rate bounds, per axis ``j``:
 
     * stage 1: ``cdot_max - wdot_min <= alpha_1 u_bar_1 - beta_1`` (``beta_1 = F_1``), the
       paper's eq. ``stt_opt_actuator_constraints``;
-    * stages ``2..N``: every later condition is ``a_1 <= a1_cap`` (``a_{i-1}`` is affine in
-      ``a_1`` with a positive slope), and ``a_1 <= psi_1 (F_1 + g_1 u_bar_1 + cdot_max +
-      sup|w'|) / inf w`` turns it into
-      ``psi_1 cdot_max + psi_1 wdot_abs - a1_cap w_low <= -psi_1 (F_1 + g_1 u_bar_1)``.
+    * stage ``i = 2..N``: its condition is ``a_1 <= A_i`` (``caps[i - 2]``; ``a_{i-1}`` is
+      affine in ``a_1`` with a positive slope), and ``a_1 <= psi_1 (F_1 + g_1 u_bar_1 +
+      cdot_max + sup|w'|) / inf w`` turns it into :func:`later_row` ``<= later_rhs``:
+      ``psi_1 cdot_max + psi_1 wdot_abs - A_i w_low <= -psi_1 (F_1 + g_1 u_bar_1)``.
 
     A synthesis imposes them with ``cdot_max``, ``wdot_abs`` bounding the control points
-    of ``|c'|``, ``|w'|`` from above and ``w_low`` (or the constant ``w_min``) bounding
-    those of ``w`` from below.  ``a1_cap`` is ``+inf`` for ``N = 1`` (no row).
+    of ``|c'|``, ``|w'|`` from above and ``w_low`` bounding those of ``w`` from below.
+    ``caps`` has no rows for ``N = 1``.
     """
 
     stage1_rhs: np.ndarray
     psi1: np.ndarray
-    a1_cap: np.ndarray
+    caps: np.ndarray
     later_rhs: np.ndarray
 
     @property
     def has_later(self) -> bool:
-        return bool(np.all(np.isfinite(self.a1_cap)))
+        return self.caps.shape[0] > 0
 
-    def expressions(self, cdot_max, wdot_min, wdot_abs, w_low) -> list[tuple[str, int, object, float]]:
-        """The rows as ``(name, axis, g, upper)`` with ``g <= upper``, built from per-axis
-        entries of the four arguments with ``+``, ``-`` and ``*`` by floats only, so that a
-        synthesis can pass its own symbols (CasADi ``SX`` entries, say) and add the rows
-        to its NLP; this module imports no solver."""
-        out = []
-        for j in range(self.stage1_rhs.size):
-            out.append(("actuator", j, cdot_max[j] - wdot_min[j], float(self.stage1_rhs[j])))
-            if self.has_later:
-                g = float(self.psi1[j]) * (cdot_max[j] + wdot_abs[j]) - float(self.a1_cap[j]) * w_low[j]
-                out.append(("actuator_later_stages", j, g, float(self.later_rhs[j])))
-        return out
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The later stages' row names, ``stage:2`` ... ``stage:N``."""
+        return tuple(f"stage:{i + 2}" for i in range(self.caps.shape[0]))
+
+    @property
+    def a1_cap(self) -> np.ndarray:
+        """The binding cap ``A = min_i A_i`` (``+inf`` without later stages)."""
+        return self.caps.min(axis=0) if self.has_later else np.full(self.stage1_rhs.size, np.inf)
+
+    def parameters(self) -> np.ndarray:
+        """``psi_1``, then ``A_2 .. A_N``, then ``later_rhs`` (per axis each): the numbers a
+        synthesis passes for the later rows."""
+        return np.concatenate([self.psi1, self.caps.ravel(), self.later_rhs])
 
     def margins(self, rates: TubeRates) -> np.ndarray:
-        """``(rows, m)`` slack of each row for a tube (``>= 0`` where it holds)."""
+        """``(N, m)`` slack of each row for a tube (``>= 0`` where it holds): stage 1's, then stage 2's, ..."""
         out = [self.stage1_rhs - (rates.cdot_max - rates.wdot_min)]
-        if self.has_later:
-            out.append(self.later_rhs - (self.psi1 * (rates.cdot_max + rates.wdot_abs) - self.a1_cap * rates.w_low))
+        out += [self.later_rhs - later_row(self.psi1, cap, rates.cdot_max, rates.wdot_abs, rates.w_low) for cap in self.caps]
         return np.array(out)
 
 
+class StageInfeasible(ValueError):
+    """No tube satisfies stage ``stage``'s condition with these funnel parameters."""
+
+    def __init__(self, message: str, stage: int):
+        super().__init__(message)
+        self.stage = stage
+
+
 def stage_rows(controller: BacksteppingController, limits: Sequence[StageLimits], *, alpha_mode: str = "paper") -> StageRows:
-    """The tube-side form of the conditions; raises ``ValueError`` naming the stage when the
-    funnel parameters leave no room (``a1_cap <= 0``: no tube can satisfy stage ``i``)."""
+    """The tube-side form of the conditions; raises :class:`StageInfeasible` naming the stage
+    when the funnel parameters leave no room (``A_i <= 0``: no tube can satisfy stage ``i``)."""
     _check(controller, limits, alpha_mode)
     N, m = controller.order, controller.m
     F1, drive1, psi1 = _stage_terms(controller, limits, 0)
     stage1_rhs = limits[0].alpha(alpha_mode) * np.array(controller.u_bar[0]) - F1
-    cap = np.full(m, np.inf)
+    caps = []
     lam, kap = np.ones(m), np.zeros(m)  # a_{i-1} = lam a_1 + kap
     for i in range(1, N):
         F, drive, psi = _stage_terms(controller, limits, i)
@@ -243,14 +259,15 @@ def stage_rows(controller: BacksteppingController, limits: Sequence[StageLimits]
         stage_cap = room / lam
         if np.any(stage_cap <= 0):
             axis = int(np.argmax(stage_cap <= 0))
-            raise ValueError(
-                f"controller.stages[{i}]: stage {i + 1} is infeasible for every tube on axis {axis}: "
-                f"alpha u_max + mu (q - p) - (f_up + g_up p_next + d_up) - (the later stages' share) = "
-                f"{float(room[axis]):.6g} leaves no room for the rate of the virtual control u_{i}")
-        cap = np.minimum(cap, stage_cap)
+            raise StageInfeasible(
+                f"controller.stages[{i - 1}]: stage {i + 1} is infeasible for every tube on axis {axis}: "
+                f"alpha u_max + mu (q - p) - (f_up + g_up p_next + d_up) - (the earlier stages' share) = "
+                f"{float(room[axis]):.6g} leaves no room for the rate of the virtual control u_{i}", i + 1)
+        caps.append(stage_cap)
         lam, kap = lam * psi / f.lower(), psi * ((F + kap + drive) / f.lower() + f.relative_rate_max())
     later_rhs = -psi1 * (F1 + drive1) if N > 1 else np.full(m, -np.inf)
-    return StageRows(stage1_rhs=stage1_rhs, psi1=psi1 if N > 1 else np.zeros(m), a1_cap=cap, later_rhs=later_rhs)
+    return StageRows(stage1_rhs=stage1_rhs, psi1=psi1 if N > 1 else np.zeros(m), caps=np.array(caps).reshape(N - 1, m),
+                     later_rhs=later_rhs)
 
 
 def limits_from_config(system, controller, m: int) -> tuple[StageLimits, ...]:

@@ -17,6 +17,7 @@ eq. t-ras, T(0) in S        ``S_lo <= C_0 - W_0``, ``C_0 + W_0 <= S_hi``        
 eq. stt_opt_tc              ``|C_{d,i} - y_goal,i| + W_{d,i} <= rho_G,i`` per axis (target_set)
 eq. t-ras, T(t) in Y        ``Y_lo <= C_j - W_j``, ``C_j + W_j <= Y_hi`` every j  (workspace)
 eq. stt_obs_constr          ``(1/k) log sum_j exp(k p_j) >= lb`` per piece or sample (obstacle:<name>)
+stage ``i >= 2`` (N >= 2)   docs/design.md section 13, :mod:`stt.synthesis_stages`    (stage:<i>)
 ==========================  ==================================================================
 
 with ``p_j = A_j c - |A_j| w - b_j - d_safe``: ``A_j c - |A_j| w`` is ``min_x A_j x``
@@ -64,6 +65,7 @@ import casadi as ca
 import numpy as np
 
 from . import avoidance as av
+from . import synthesis_stages as sg
 from .options import ProposedOptions
 from .synthesis_parts import (
     MARGIN,
@@ -104,14 +106,14 @@ class ProposedSynthesizer:
 
     def __init__(self, *, m: int, degree: int, avoidance: str, n_samples: int, n_pieces: int,
                  face_counts: tuple[int, ...], face_patterns: tuple, workspace: bool, max_iter: int, tol: float,
-                 timeout_s: float):
+                 timeout_s: float, stages: int = 0):
         t0 = time.perf_counter()
-        self.m, self.degree, self.face_counts = m, degree, tuple(face_counts)
+        self.m, self.degree, self.face_counts, self.stages = m, degree, tuple(face_counts), stages
         self.avoidance, self.n_samples, self.n_pieces, self.workspace = avoidance, n_samples, n_pieces, workspace
         self._structure = {"m": m, "degree": degree, "avoidance": avoidance, "n_samples": n_samples,
                            "n_pieces": n_pieces, "face_counts": self.face_counts, "face_patterns": face_patterns,
                            "workspace": workspace,
-                           "max_iter": max_iter, "tol": tol, "timeout_s": timeout_s}
+                           "max_iter": max_iter, "tol": tol, "timeout_s": timeout_s, "stages": stages}
         d = degree
         n = d + 1
         C = ca.SX.sym("C", m, n)
@@ -159,6 +161,10 @@ class ProposedSynthesizer:
         if workspace:  # on every control point, so for all t (convex hull)
             add("workspace", ca.vertcat(ca.vec(C - W - ca.repmat(p_y_lo, 1, n)), ca.vec(ca.repmat(p_y_hi, 1, n) - C - W)), 0.0, ca.inf)
 
+        stage_x, stage_p, later = sg.stage_groups(W, cdot_max, d / p_tc * dW, stages)  # N >= 2 only
+        for row in later:
+            add(*row)
+
         extra_x = []
         if avoidance == "sampled":
             tau = np.linspace(0.0, 1.0, n_samples)
@@ -193,7 +199,7 @@ class ProposedSynthesizer:
                 add(f"hull:{j}", linear, 0.0, ca.inf)
                 add(f"obstacle:{j}", lse, 0.0, ca.inf)
 
-        x = ca.vertcat(ca.vec(C), ca.vec(W), cdot_max, wdot_min, *extra_x)
+        x = ca.vertcat(ca.vec(C), ca.vec(W), cdot_max, wdot_min, *extra_x, *stage_x)
         self._z_slices = []
         if avoidance == "subdivision" and self.face_counts:
             start = 2 * m * n + 2 * m + 2 * m * n * n_pieces
@@ -211,7 +217,7 @@ class ProposedSynthesizer:
         for name, expr, _, _ in groups:
             self._group_slices[name] = slice(offset, offset + expr.shape[0])
             offset += expr.shape[0]
-        nlp = {"x": x, "p": ca.vertcat(*params), "f": f, "g": g}
+        nlp = {"x": x, "p": ca.vertcat(*params, *stage_p), "f": f, "g": g}
         self._g_fun = ca.Function("g", [x, nlp["p"]], [g])
         opts = {
             "ipopt.print_level": 0,
@@ -239,7 +245,7 @@ class ProposedSynthesizer:
         self.build_time_s = time.perf_counter() - t0
 
     @staticmethod
-    def structure_of(task: Task, options: ProposedOptions, *, n_pieces: int | None = None) -> dict:
+    def structure_of(task: Task, options: ProposedOptions, *, n_pieces: int | None = None, stages: int = 0) -> dict:
         sampled = options.avoidance == "sampled"
         return {
             "m": task.m,
@@ -253,6 +259,7 @@ class ProposedSynthesizer:
             "max_iter": options.max_iter,
             "tol": options.tol,
             "timeout_s": float(options.timeout_s),
+            "stages": stages,
         }
 
     def _breaks(self, breaks) -> np.ndarray:
@@ -287,7 +294,7 @@ class ProposedSynthesizer:
         elif task.obstacles:
             parts += [np.hstack([C @ R for R in mats]).ravel(order="F"), np.hstack([W @ R for R in mats]).ravel(order="F")]
             parts += [av.epigraph_start(C, W, o.A_array, o.b_array, mats).ravel(order="F") for o in task.obstacles]
-        return np.concatenate(parts)
+        return np.concatenate(parts + ([sg.stage_start(W, task.t_c)] if self.stages else []))
 
     def _polish_lift(self, task: Task, xs: np.ndarray, C: np.ndarray, W: np.ndarray, mats: np.ndarray) -> np.ndarray:
         """Recompute the lifted variables from ``(C, W)`` so that every row is judged on the tube
@@ -339,7 +346,7 @@ class ProposedSynthesizer:
                             lbg[row] = exact_lbg[row]
         return lbg, ubg, exact_lbg, snap
 
-    def _params(self, task: Task, bounds: SystemBounds, options: ProposedOptions, u_max: np.ndarray, mats) -> np.ndarray:
+    def _params(self, task: Task, bounds: SystemBounds, options: ProposedOptions, u_max: np.ndarray, mats, stages) -> np.ndarray:
         alpha, beta = bounds.alpha(options.alpha_mode), bounds.beta()
         ws = task.workspace
         y_lo = np.array(ws.lower) if ws is not None else np.zeros(task.m)
@@ -348,17 +355,17 @@ class ProposedSynthesizer:
              np.array(task.start.lower), np.array(task.start.upper), np.array(task.target.lower), np.array(task.target.upper),
              y_lo, y_hi, [task.t_c], [options.k], [options.d_safe]]
         p += [o.A_array.T[o.A_array.T != 0] for o in task.obstacles] + [o.b_array for o in task.obstacles]
-        p += [R.ravel(order="F") for R in mats]
+        p += [R.ravel(order="F") for R in mats] + ([stages.parameters()] if self.stages else [])
         return np.concatenate([np.atleast_1d(np.asarray(v, dtype=float)) for v in p])
 
     def solve(self, task: Task, bounds: SystemBounds, options: ProposedOptions, *, u_max, breaks=None, x0=None,
-              raise_on_failure: bool = True) -> SynthesisResult:
+              raise_on_failure: bool = True, stages=None) -> SynthesisResult:
         """Solve eq. ``stts_opt`` for ``task`` with actuator limits ``u_max`` (per axis).
 
         ``breaks`` are the piece boundaries in ``tau`` (``n_pieces + 1`` of them; uniform by
-        default); ``x0`` a primal start (the straight line by default).
+        default); ``x0`` a primal start (the straight line by default); ``stages``: N >= 2's rows.
         """
-        if self.structure_of(task, options, n_pieces=self.n_pieces or None) != self._structure:
+        if self.structure_of(task, options, n_pieces=self.n_pieces or None, stages=sg.count(stages)) != self._structure:
             raise ValueError("this synthesizer was built for a different problem structure")
         m, n = task.m, self._n
         u_max = as_axis_vector(u_max, "controller.u_max", m)
@@ -366,7 +373,7 @@ class ProposedSynthesizer:
             raise ValueError(f"controller.u_max: must be positive, got {u_max.tolist()}")
         breaks = self._breaks(breaks)
         mats = av.piece_matrices(self.degree, breaks) if breaks.size else np.zeros((0, n, n))
-        p_val = self._params(task, bounds, options, u_max, mats)
+        p_val = self._params(task, bounds, options, u_max, mats, stages)
         lbg, ubg, exact_lbg, snap = self._bounds(task, options)
         if x0 is None:
             x0 = self._initial_guess(task, options.w_min, mats)
@@ -391,7 +398,7 @@ class ProposedSynthesizer:
                 W[i, col] = options.w_min
                 C[i, col] = box.center[i]
         xs[: m * n], xs[m * n: 2 * m * n] = C.ravel(order="F"), W.ravel(order="F")
-        xs = self._polish_lift(task, xs, C, W, mats)
+        xs = sg.polish(self._polish_lift(task, xs, C, W, mats), W, task.t_c, self.stages)
         g = np.asarray(self._g_fun(xs, p_val)).ravel()
         viol = np.maximum(np.maximum(exact_lbg - g, g - self._ubg), 0.0)
         equal = self._lbg == self._ubg
@@ -404,7 +411,7 @@ class ProposedSynthesizer:
         residuals = {}
         for name, sl in self._group_slices.items():
             label = name
-            if ":" in name:
+            if ":" in name and not name.startswith("stage:"):
                 kind, j = name.split(":")
                 label = f"{kind}:{task.obstacles[int(j)].name}"
             residuals[label] = float(viol[sl].max()) if viol[sl].size else 0.0
@@ -435,6 +442,7 @@ class ProposedSynthesizer:
             actuator_margin=margin,
             avoidance=info,
             avoidance_rows=rows,
+            stage_margin={k: (self._ubg[sl] - g[sl]).tolist() for k, sl in self._group_slices.items() if k.startswith("stage:")},
         )
         result = _public(result)
         if raise_on_failure and not result.success:
@@ -445,9 +453,9 @@ class ProposedSynthesizer:
 _CACHE: dict[tuple, ProposedSynthesizer] = {}
 
 
-def synthesizer_for(task: Task, options: ProposedOptions, *, n_pieces: int | None = None) -> ProposedSynthesizer:
+def synthesizer_for(task: Task, options: ProposedOptions, *, n_pieces: int | None = None, stages: int = 0) -> ProposedSynthesizer:
     """A built synthesizer for this structure, reused across calls in one process."""
-    s = ProposedSynthesizer.structure_of(task, options, n_pieces=n_pieces)
+    s = ProposedSynthesizer.structure_of(task, options, n_pieces=n_pieces, stages=stages)
     key = tuple(s.values())
     if key not in _CACHE:
         _CACHE[key] = ProposedSynthesizer(**s)
@@ -455,19 +463,20 @@ def synthesizer_for(task: Task, options: ProposedOptions, *, n_pieces: int | Non
 
 
 def synthesize_proposed(task: Task, bounds: SystemBounds, options: ProposedOptions, *, u_max, raise_on_failure: bool = True,
-                        initial_tube: BernsteinTube | None = None) -> SynthesisResult:
+                        initial_tube: BernsteinTube | None = None, stages=None) -> SynthesisResult:
     """Build (or reuse) the NLP and solve it; raises :class:`SynthesisError` on failure.
 
-    ``initial_tube`` starts IPOPT at its control points instead of the straight line.
+    ``initial_tube`` starts IPOPT at its control points instead of the straight line;
+    ``stages`` (:class:`stt.stage_bounds.StageRows`) adds the rows of stages 2..N.
 
     With ``pieces: auto`` a solve whose hull bound is loose on an active piece is followed by
     a warm-started re-solve with those pieces halved (:func:`stt.avoidance.pieces_to_refine`),
     and a failed solve by a cold re-solve with every piece halved (once); at most
     ``MAX_REFINE_ROUNDS`` rounds.  Build and solve times and iterations add up.
     """
-    synth = synthesizer_for(task, options)
+    synth = synthesizer_for(task, options, stages=(n_later := sg.count(stages)))
     x0 = None if initial_tube is None else synth.guess_from(task, initial_tube)
-    result = synth.solve(task, bounds, options, u_max=u_max, x0=x0, raise_on_failure=False)
+    result = synth.solve(task, bounds, options, u_max=u_max, x0=x0, raise_on_failure=False, stages=stages)
     build, solve, iters, rounds = synth.build_time_s, result.solve_time_s, result.iterations, 0
     halved = False
     if options.avoidance == "subdivision" and options.pieces == "auto" and task.obstacles:
@@ -481,7 +490,7 @@ def synthesize_proposed(task: Task, bounds: SystemBounds, options: ProposedOptio
                     break
                 halved = True
                 breaks = av.split(breaks, list(range(len(breaks) - 1)))
-                synth = synthesizer_for(task, options, n_pieces=len(breaks) - 1)
+                synth = synthesizer_for(task, options, n_pieces=len(breaks) - 1, stages=n_later)
             else:
                 lse = [r[0] for r in result.avoidance_rows]
                 low = [r[1] for r in result.avoidance_rows]
@@ -490,10 +499,10 @@ def synthesize_proposed(task: Task, bounds: SystemBounds, options: ProposedOptio
                 if not todo:
                     break
                 breaks = av.split(breaks, todo)
-                synth = synthesizer_for(task, options, n_pieces=len(breaks) - 1)
+                synth = synthesizer_for(task, options, n_pieces=len(breaks) - 1, stages=n_later)
                 x0 = synth._pack(task, result.tube.center_points, result.tube.width_points, av.piece_matrices(options.degree, breaks))
                 x0[2 * task.m * synth._n: 2 * task.m * synth._n + 2 * task.m] = np.concatenate([result.cdot_max, result.wdot_min])
-            result = synth.solve(task, bounds, options, u_max=u_max, breaks=breaks, x0=x0, raise_on_failure=False)
+            result = synth.solve(task, bounds, options, u_max=u_max, breaks=breaks, x0=x0, raise_on_failure=False, stages=stages)
             build, solve, iters, rounds = build + synth.build_time_s, solve + result.solve_time_s, iters + result.iterations, rounds + 1
     result = replace(result, build_time_s=build, solve_time_s=solve, iterations=iters)
     result = _public(result, **({"refine_rounds": rounds} if options.avoidance == "subdivision" else {}))

@@ -41,6 +41,8 @@ class SynthesisResult:
     #: per obstacle, the smoothed rows per piece at the solution and their lower bounds
     #: (what :func:`stt.avoidance.pieces_to_refine` reads); not part of :attr:`stats`.
     avoidance_rows: tuple = ()
+    #: N >= 2: per later stage (``stage:<i>``), its row's slack per axis at the solution.
+    stage_margin: dict = field(default_factory=dict)
 
     @property
     def violated(self) -> tuple[str, ...]:
@@ -66,6 +68,7 @@ class SynthesisResult:
             "avoidance": dict(self.avoidance),
             "margin": MARGIN,
             "residuals": dict(self.residuals),
+            **({"stage_margin": dict(self.stage_margin)} if self.stage_margin else {}),
         }
 
 

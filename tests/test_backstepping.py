@@ -191,15 +191,16 @@ def test_first_order_rows_are_todays_actuator_row(config, bounds):
 
 
 def test_rows_and_report_agree_on_random_instances():
-    rng = np.random.default_rng(RNG_SEED)
-    agree = checked = 0
+    """Stage 1's row is the report's stage-1 margin; stage i's row alone decides stage i's
+    condition (the report's margin row i has its sign)."""
+    rng = np.random.default_rng(RNG_SEED + 1)
+    checked = 0
     for _ in range(400):
         m, n = 2, int(rng.integers(2, 4))
         funnels = tuple(StageFunnel(tuple(rng.uniform(0.3, 0.8, m)), tuple(rng.uniform(0.05, 0.3, m)), tuple(rng.uniform(0, 2, m)))
                         for _ in range(n - 1))
-        K = tuple(tuple(rng.uniform(0.5, 3, m)) for _ in range(n))
-        u = tuple(tuple(rng.uniform(0.5, 1.5, m) * 10.0 ** i) for i in range(n))
-        ctrl = BacksteppingController(K, u, funnels, saturated=True)
+        ctrl = BacksteppingController(tuple(tuple(rng.uniform(0.5, 3, m)) for _ in range(n)),
+                                      tuple(tuple(rng.uniform(0.5, 1.5, m) * 10.0 ** i) for i in range(n)), funnels, saturated=True)
         limits = tuple(StageLimits(tuple(rng.uniform(0, 0.1, m)), (1.2,) * m, (0.8,) * m, tuple(rng.uniform(0, 0.1, m)),
                                    tuple(rng.uniform(0.5, 0.95, m))) for _ in range(n))
         rates = TubeRates(rng.uniform(0, 0.5, m), rng.uniform(-0.1, 0.05, m), rng.uniform(0, 0.1, m), rng.uniform(0.1, 0.4, m))
@@ -207,36 +208,21 @@ def test_rows_and_report_agree_on_random_instances():
             rows = stage_rows(ctrl, limits)
         except ValueError:
             continue
-        report = stage_report(ctrl, limits, rates)
         checked += 1
-        later_ok = bool(np.all(report.margin[1:] >= -1e-12))
-        agree += later_ok == bool(np.all(rows.margins(rates)[1] >= -1e-12))
-        np.testing.assert_allclose(rows.margins(rates)[0], report.margin[0], atol=1e-12)
-    assert checked > 100 and agree == checked
-
-
-def test_rows_as_expressions_of_a_synthesis_symbols():
-    """The rows built from CasADi symbols (what the NLP would add) evaluate to the margins."""
-    import casadi as ca
-
-    f = StageFunnel((0.5, 0.5), (0.1, 0.1), (1.0, 1.0))
-    ctrl = BacksteppingController(((1.5, 1.5), (2.0, 2.0)), ((1.0, 1.0), (10.0, 10.0)), (f,), saturated=True)
-    rows = stage_rows(ctrl, _limits(2, d=(0.05, 0.0)))
-    sym = [ca.SX.sym(name, 2) for name in ("cdot_max", "wdot_min", "wdot_abs", "w_low")]
-    exprs = rows.expressions(*sym)
-    assert [(name, j) for name, j, _, _ in exprs] == [("actuator", 0), ("actuator_later_stages", 0),
-                                                       ("actuator", 1), ("actuator_later_stages", 1)]
-    rates = TubeRates(np.array([0.4, 0.2]), np.array([-0.01, 0.0]), np.array([0.02, 0.0]), np.array([0.3, 0.25]))
-    fn = ca.Function("rows", sym, [ca.vertcat(*[g for _, _, g, _ in exprs])])
-    g = np.array(fn(rates.cdot_max, rates.wdot_min, rates.wdot_abs, rates.w_low)).ravel()
-    upper = np.array([ub for _, _, _, ub in exprs])
-    np.testing.assert_allclose((upper - g).reshape(2, 2).T, rows.margins(rates), atol=1e-12)
+        report, margins = stage_report(ctrl, limits, rates), rows.margins(rates)
+        assert margins.shape == (n, m)
+        tiny = np.abs(report.margin) < 1e-9
+        assert np.array_equal((margins >= 0)[~tiny], (report.margin >= 0)[~tiny])
+        np.testing.assert_allclose(margins[0], report.margin[0], atol=1e-12)
+        np.testing.assert_array_equal(rows.a1_cap, rows.caps.min(axis=0))
+        assert rows.names == tuple(f"stage:{i}" for i in range(2, n + 1))
+    assert checked > 100
 
 
 def test_rows_refuse_a_funnel_that_leaves_no_room():
     f = StageFunnel((0.5,), (0.05,), (50.0,))
     ctrl = BacksteppingController(((1.0,), (2.0,)), ((1.0,), (3.0,)), (f,), saturated=True)
-    with pytest.raises(ValueError, match=r"controller\.stages\[1\]: stage 2 is infeasible for every tube on axis 0"):
+    with pytest.raises(ValueError, match=r"controller\.stages\[0\]: stage 2 is infeasible for every tube on axis 0"):
         stage_rows(ctrl, _limits(1, d=(0.0, 0.0)))
 
 

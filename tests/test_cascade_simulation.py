@@ -92,57 +92,71 @@ def test_second_order_monte_carlo_where_the_stage_conditions_hold(mode):
 
 # --- does the condition deliver for N = 2? ------------------------------------------------
 #
-# The paper's scenario (config/config.yaml) on the acceleration robot: stage 1's row of the
-# synthesis carries p_2 = 0.5 m/s (system.p2, the stage-2 funnel's start), the stage-2
-# funnel is 0.5 -> 0.1 at mu = 1, K_2 = 2, e_bar = 0.9 on both stages; the acceleration
-# limit u_bar_2 is the smallest multiple of 0.1 at which both stage conditions hold for the
-# synthesized tube (the rule fixed before any run), the disturbance on the output stage
-# (|d_1| <= system.d_up, d_2 = 0). Measured (paper alpha, avoidance for every t):
-# u_bar_2 = 6.0 m/s^2; 65 runs (20 random per hold time 0.03, 0.1, 1 s, outward, 4
-# corners): 63 completed, 2 left the stage-2 funnel (random, hold 1 s, seeds 17 and 18, at
-# 7.05 s and 7.08 s, axis 2); peak |u| / u_max = 0.932. Conservative alpha: the synthesis is
-# infeasible (alpha u_max - beta = [0.425, 0.348] m/s cannot carry the task's speed).
+# The N = 2 scenario (config/scenarios/omni_acceleration.yaml: the paper's task, p_2 =
+# 0.5 m/s, the stage-2 funnel 0.5 -> 0.1 at mu = 1, K_2 = 2, e_bar = 0.9 on both stages),
+# synthesized with stage 2's condition as a row of the NLP (stage:2), tracked by the
+# saturated cascade under 65 disturbances (20 random per hold time 0.03, 0.1, 1 s, outward,
+# 4 corners) on the output stage (|d_1| <= system.d_up, d_2 = 0). Measured, paper alpha,
+# avoidance for every t:
+# * u_bar_2 = 5.6 m/s^2 (the config's: the smallest multiple of 0.1 at which the synthesis
+#   succeeds; IPOPT reports 5.0 to 5.5 infeasible): the stage-2 row is active (margin 4e-6
+#   on both axes in the certificate); 65 of 65 complete; peak |u| / u_max = 0.917, peak
+#   |e_1| = 0.683.
+# * u_bar_2 = 6.0 m/s^2 (the limit chosen before the NLP imposed stage 2): the row is slack
+#   (certified margins 1.12 and 0.12): the tube is the first-order NLP's (control points
+#   within 7e-8); 63 complete, 2 leave the stage-2 funnel (random, hold 1 s, seeds 17 and
+#   18, at 7.05 s and 7.08 s, axis 2) although both stage conditions hold; peak |u| / u_max
+#   = 0.932.
+# Conservative alpha: the synthesis is infeasible (alpha u_max - beta = [0.425, 0.348] m/s
+# cannot carry the task's speed).
 
-PAPER_P2 = {"system.p2": [0.5, 0.5]}
-CONFIG = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
+N2 = Path(__file__).resolve().parents[1] / "config" / "scenarios" / "omni_acceleration.yaml"
 
 
-def _paper_study(mode: str):
+def _study(**overrides):
     import stt
 
-    scenario = stt.load_scenario(CONFIG, overrides={**PAPER_P2, "synthesis.proposed.alpha_mode": mode})
-    tube = stt.synthesize(scenario, method="proposed").tube
-    model = OmnidirectionalAcceleration()
-    x0 = (*scenario.simulation.initial_state[:3], 0.0, 0.0)
-    b1, b2 = model.stage_bounds(x0=x0, t_c=tube.t_c)
-    limits = (StageLimits(b1.f_up, b1.g_up, b1.g_low, scenario.bounds.d_up, (0.9, 0.9)),
-              StageLimits(b2.f_up, b2.g_up, b2.g_low, (0.0, 0.0), (0.9, 0.9)))
-    funnel = StageFunnel((0.5, 0.5), (0.1, 0.1), (1.0, 1.0))
-
-    def cascade(u_bar2):
-        return BacksteppingController((tuple(scenario.controller.K), (2.0, 2.0)), (tuple(scenario.u_max), (u_bar2,) * 2),
-                                      (funnel,), saturated=True)
-
-    u_bar2 = next(v / 10 for v in range(1, 1000) if stage_report(cascade(v / 10), limits, tube_rates(tube), alpha_mode=mode).holds)
-    import dataclasses
-
-    sim = dataclasses.replace(scenario.simulation, initial_state=x0)
-    runs = monte_carlo(tube, cascade(u_bar2), sim, d_up=scenario.bounds.d_up, n=20, seed=0, system=model)
-    return u_bar2, runs
+    scenario = stt.load_scenario(N2, overrides=overrides)
+    result = stt.synthesize(scenario, method="proposed")
+    certificate = stt.certify(scenario, result)
+    runs = monte_carlo(result.tube, scenario.controller_for(saturated=True), scenario.simulation, d_up=scenario.bounds.d_up,
+                       n=20, seed=0, system=scenario.system)
+    print(overrides, runs["status"].value_counts().to_dict(), "peak |u|/u_max",
+          float(runs[["u_ratio_u1", "u_ratio_u2"]].max().max()), "stage:2 margin",
+          certificate.conditions["stage:2"].data["per_axis_margin"])
+    return certificate, runs
 
 
-def test_second_order_paper_study_runs_and_stays_under_the_limit():
-    u_bar2, runs = _paper_study("paper")
-    assert u_bar2 == pytest.approx(6.0)
+@pytest.fixture(scope="module")
+def study_tight():
+    return _study()
+
+
+@pytest.fixture(scope="module")
+def study_slack():
+    return _study(**{"controller.stages[0].u_max": [6.0, 6.0]})
+
+
+def test_second_order_study_at_the_config_limit_keeps_every_run_in_its_funnels(study_tight):
+    certificate, runs = study_tight
+    assert certificate.passed and min(certificate.conditions["stage:2"].data["per_axis_margin"]) < 1e-4  # active
     assert len(runs) == 65
+    assert (runs["status"] == "completed").all(), runs["status"].value_counts().to_dict()
     assert float(runs[["u_ratio_u1", "u_ratio_u2"]].max().max()) < 1.0  # the saturated law never exceeds u_max
 
 
-@pytest.mark.xfail(strict=True, reason="paper alpha, N = 2: 2 of 65 runs (random, hold 1 s, seeds 17 and 18) leave "
-                                       "the stage-2 funnel at 7.05 s and 7.08 s although both stage conditions hold "
-                                       "(measured)")
-def test_second_order_paper_study_keeps_every_run_in_its_funnels():
-    _, runs = _paper_study("paper")
+def test_second_order_study_with_a_slack_stage_row_runs_under_the_limit(study_slack):
+    certificate, runs = study_slack
+    assert certificate.passed and min(certificate.conditions["stage:2"].data["per_axis_margin"]) > 0.1
+    assert len(runs) == 65
+    assert float(runs[["u_ratio_u1", "u_ratio_u2"]].max().max()) < 1.0
+
+
+@pytest.mark.xfail(strict=True, reason="paper alpha, N = 2, u_bar_2 = 6.0: 2 of 65 runs (random, hold 1 s, seeds 17 "
+                                       "and 18) leave the stage-2 funnel at 7.05 s and 7.08 s although both stage "
+                                       "conditions hold (measured)")
+def test_second_order_study_with_a_slack_stage_row_keeps_every_run_in_its_funnels(study_slack):
+    _, runs = study_slack
     assert (runs["status"] == "completed").all(), runs["status"].value_counts().to_dict()
 
 
@@ -151,6 +165,4 @@ def test_second_order_conservative_study_is_infeasible():
     from stt.errors import SynthesisError
 
     with pytest.raises(SynthesisError, match="actuator"):
-        stt.synthesize(stt.load_scenario(CONFIG,
-                                         overrides={**PAPER_P2, "synthesis.proposed.alpha_mode": "conservative"}),
-                       method="proposed")
+        stt.synthesize(stt.load_scenario(N2, overrides={"synthesis.proposed.alpha_mode": "conservative"}), method="proposed")

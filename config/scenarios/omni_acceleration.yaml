@@ -61,12 +61,12 @@ controller:
   # New: |e_1| <= 0.9, the premise of sup |psi_1| in the stage bounds (and e_bar = 0.9
   # for stage 2 below; docs/design.md section 13).
   e_bar: [0.9, 0.9]
-  # New: stage 2, the velocity loop. u_max: the acceleration limit, 6 m/s^2, the first
-  # multiple of 0.5 at or above the 5.9 m/s^2 at which both stage conditions hold for this
-  # config's tube (tests/test_cascade_simulation.py); the funnel from 0.5 m/s to 0.1 m/s at
-  # rate 1/s; K = 2.
+  # New: stage 2, the velocity loop. u_max: the acceleration limit, 5.6 m/s^2, the smallest
+  # multiple of 0.1 at which the proposed synthesis, which imposes stage 2's condition
+  # (row stage:2), succeeds (IPOPT reports 5.0 to 5.5 infeasible; tests/test_cascade_simulation.py);
+  # the funnel from 0.5 m/s to 0.1 m/s at rate 1/s; K = 2.
   stages:
-    - {K: [2.0, 2.0], u_max: [6.0, 6.0], p: [0.5, 0.5], q: [0.1, 0.1], mu: [1.0, 1.0], e_bar: [0.9, 0.9]}
+    - {K: [2.0, 2.0], u_max: [5.6, 5.6], p: [0.5, 0.5], q: [0.1, 0.1], mu: [1.0, 1.0], e_bar: [0.9, 0.9]}
 
 synthesis:
   proposed:

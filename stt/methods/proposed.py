@@ -4,6 +4,11 @@ Options: :class:`stt.options.ProposedOptions` (``synthesis.proposed``). The synt
 (:mod:`stt.synthesis`, CasADi + IPOPT) is imported only when a tube is synthesized. The
 certificate checks the width bound ``w_min`` of eq. ``stt_opt_tube_width_constr`` and the
 actuator condition with the ``alpha_mode`` the tube was synthesized with.
+
+For an N-th order cascade (``controller.stages``) the NLP also imposes the conditions of
+stages 2..N (:func:`stt.stage_bounds.stage_rows`, :mod:`stt.synthesis_stages`); funnel
+parameters that leave no room for any tube are a :class:`~stt.errors.SynthesisError`
+naming the stage's group (``stage:<i>``).
 """
 
 from __future__ import annotations
@@ -17,7 +22,9 @@ __all__ = ["METHOD", "ProposedMethod"]
 class ProposedMethod:
     name = "proposed"
     options_type = ProposedOptions
-    reads = ("task", "system", "controller.u_max", "synthesis.proposed")
+    # controller.K, e_bar and stages enter only the rows of stages 2..N (absent for N = 1).
+    reads = ("task", "system", "controller.u_max", "synthesis.proposed", "controller.K", "controller.e_bar",
+             "controller.stages")
     section_schema = None
 
     def check(self, options: ProposedOptions, task) -> None:
@@ -33,9 +40,24 @@ class ProposedMethod:
     def synthesize(self, scenario) -> MethodResult:
         from ..synthesis import synthesize_proposed
 
-        result = synthesize_proposed(scenario.task, scenario.require("bounds"), scenario.options_for(self.name),
-                                     u_max=scenario.require("u_max"))
+        options = scenario.options_for(self.name)
+        result = synthesize_proposed(scenario.task, scenario.require("bounds"), options, u_max=scenario.require("u_max"),
+                                     stages=_stage_rows(scenario, options.alpha_mode))
         return MethodResult(tube=result.tube, stats=result.stats)
+
+
+def _stage_rows(scenario, alpha_mode: str):
+    """The rows of stages 2..N for a cascade's scenario, else ``None``."""
+    if scenario.stage_limits is None:
+        return None
+    from ..errors import SynthesisError
+    from ..stage_bounds import StageInfeasible, stage_rows
+
+    try:
+        return stage_rows(scenario.controller_for(saturated=True), scenario.stage_limits, alpha_mode=alpha_mode)
+    except StageInfeasible as exc:
+        raise SynthesisError(f"proposed synthesis: no tube can satisfy stage:{exc.stage} ({exc})",
+                             status="stage_infeasible", violated=(f"stage:{exc.stage}",)) from None
 
 
 METHOD = ProposedMethod()
