@@ -25,16 +25,20 @@ import numpy as np
 from . import methods
 from .control import PPController
 from .simulator import SimulationOptions
+from .stage_bounds import STAGE_KEYS
 from .systems import check_bounds, model_from_section
 from .task import SystemBounds, Task, as_axis_vector, system_bounds_from_config, task_from_config
 
-__all__ = ["Scenario", "SIMULATION_KEYS", "CERTIFICATE_KEYS"]
+__all__ = ["Scenario", "SIMULATION_KEYS", "CERTIFICATE_KEYS", "CASCADE_KEYS"]
 
 #: What a simulation reads (and its MCAP log records): the system model, not its bounds.
 SIMULATION_KEYS = ("task", "system.model", "system.u3", "controller", "simulation")
 #: What a certificate reads besides the tube (whose ``method`` block gives ``w_min`` and ``alpha_mode``).
-#: ``controller.K``, ``e_bar`` and ``stages`` enter only the conditions of stages 2..N (N >= 2).
-CERTIFICATE_KEYS = ("task", "system", "controller.u_max", "controller.K", "controller.e_bar", "controller.stages")
+CERTIFICATE_KEYS = ("task", "system", "controller.u_max")
+#: What the conditions of stages 2..N read besides, for an N-th order cascade only (a rule
+#: of a first-order run does not depend on them): the certificate, and the proposed method
+#: (its ``cascade_reads``).
+CASCADE_KEYS = STAGE_KEYS
 
 _SECTIONS = {
     "system": "system (model and bounds)",

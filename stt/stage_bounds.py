@@ -32,9 +32,12 @@ import numpy as np
 from .backstepping import BacksteppingController, slope_bound
 from .bernstein import derivative
 
-__all__ = ["StageInfeasible", "StageLimits", "StageReport", "StageRows", "TubeRates", "later_row", "limits_from_config", "stage_report", "stage_rows", "tube_rates"]
+__all__ = ["STAGE_KEYS", "StageInfeasible", "StageLimits", "StageReport", "StageRows", "TubeRates", "later_row", "limits_from_config", "stage_report", "stage_rows", "tube_rates"]
 
 _ALPHA_MODES = ("paper", "conservative")
+
+#: The config keys the stage conditions read besides stage 1's (``system`` and ``controller.u_max``).
+STAGE_KEYS = ("controller.K", "controller.e_bar", "controller.stages")
 
 
 def _vector(values, name: str, m: int, *, lower: float = 0.0, strict: bool = False) -> np.ndarray:

@@ -164,7 +164,6 @@ class ProposedSynthesizer:
         stage_x, stage_p, later = sg.stage_groups(W, cdot_max, d / p_tc * dW, stages)  # N >= 2 only
         for row in later:
             add(*row)
-
         extra_x = []
         if avoidance == "sampled":
             tau = np.linspace(0.0, 1.0, n_samples)
@@ -258,8 +257,7 @@ class ProposedSynthesizer:
             "workspace": task.workspace is not None,
             "max_iter": options.max_iter,
             "tol": options.tol,
-            "timeout_s": float(options.timeout_s),
-            "stages": stages,
+            "timeout_s": float(options.timeout_s), "stages": stages,
         }
 
     def _breaks(self, breaks) -> np.ndarray:

@@ -33,7 +33,9 @@ def test_scenario_runs_through_the_command_line(tmp_path, config, m, n_state):
         assert proc.returncode == 0, proc.stderr
     proc = _stt("verify", "--config", config, "--tube", "proposed.json", "--out", "cert.json", cwd=tmp_path)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert json.loads((tmp_path / "cert.json").read_text())["passed"] is True
+    cert = json.loads((tmp_path / "cert.json").read_text())
+    assert cert["passed"] is True
+    assert ("stage:2" in cert["conditions"]) == (config == N2)  # N = 2: stage 2's condition, named
     statuses = {}
     for method in ("proposed", "das"):
         proc = _stt("simulate", "--config", config, "--tube", f"{method}.json", "--out", f"{method}.mcap", cwd=tmp_path)

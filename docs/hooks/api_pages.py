@@ -24,7 +24,7 @@ MODULES = {
     "Problem": ["task", "config", "options", "overrides", "bernstein", "tube"],
     "Synthesis": ["synthesis", "synthesis_parts", "avoidance", "baseline", "certificate", "separation", "recovery"],
     "Simulation": ["systems", "disturbance", "control", "simulator", "records", "robustness", "replay"],
-    "N-th order": ["backstepping", "stage_bounds"],
+    "N-th order": ["backstepping", "stage_bounds", "synthesis_stages", "certificate_stages"],
     "Logs": ["mcaplog", "mcapread", "foxglove", "effort", "compare"],
     "Results": ["plotting", "report", "reproduction", "latex", "sweep"],
     "Populations": ["population", "population_study", "population_claims", "population_plots"],

@@ -14,6 +14,7 @@ naming the stage's group (``stage:<i>``).
 from __future__ import annotations
 
 from ..options import ProposedOptions
+from ..stage_bounds import STAGE_KEYS
 from .registry import MethodResult
 
 __all__ = ["METHOD", "ProposedMethod"]
@@ -22,9 +23,9 @@ __all__ = ["METHOD", "ProposedMethod"]
 class ProposedMethod:
     name = "proposed"
     options_type = ProposedOptions
-    # controller.K, e_bar and stages enter only the rows of stages 2..N (absent for N = 1).
-    reads = ("task", "system", "controller.u_max", "synthesis.proposed", "controller.K", "controller.e_bar",
-             "controller.stages")
+    reads = ("task", "system", "controller.u_max", "synthesis.proposed")
+    #: Read besides for an N-th order cascade: the rows of stages 2..N.
+    cascade_reads = STAGE_KEYS
     section_schema = None
 
     def check(self, options: ProposedOptions, task) -> None:

@@ -5,7 +5,7 @@
 from stt import methods
 from stt.config import ConfigError, validate_config
 from stt.overrides import canonical, subset
-from stt.scenario import CERTIFICATE_KEYS, SIMULATION_KEYS
+from stt.scenario import CASCADE_KEYS, CERTIFICATE_KEYS, SIMULATION_KEYS
 
 try:
     config = validate_config(config, source="config (config/config.yaml and overrides)")
@@ -18,6 +18,8 @@ FIGURES = "paper_figures" if RUN == "paper" else f"paper_figures/{RUN}"
 METHODS = list(config["methods"])
 # The paper's published tube is planar: its replay runs only for a task with two outputs.
 PLANAR = len(config["task"]["y0"]) == 2
+# An N-th order cascade: its stage conditions read the controller's gains and funnels too.
+CASCADE = bool(config["controller"].get("stages"))
 
 
 wildcard_constraints:
@@ -30,13 +32,14 @@ def sections(*names):
 
 
 def synthesis_params(method):
-    """What the method reads (its `reads`, from the registry stt.methods)."""
-    return subset(config, methods.get(method).reads)
+    """What the method reads (its `reads`, from the registry stt.methods; for a cascade also its `cascade_reads`)."""
+    impl = methods.get(method)
+    return subset(config, tuple(impl.reads) + (tuple(getattr(impl, "cascade_reads", ())) if CASCADE else ()))
 
 
 def certificate_params():
     """The certificate's inputs besides the tube (whose `method` block gives w_min and alpha_mode)."""
-    return subset(config, CERTIFICATE_KEYS)
+    return subset(config, CERTIFICATE_KEYS + (CASCADE_KEYS if CASCADE else ()))
 
 
 def simulation_params():
