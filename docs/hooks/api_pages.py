@@ -22,9 +22,9 @@ PACKAGE = Path(__file__).resolve().parents[2] / "stt"
 MODULES = {
     "API": ["api", "scenario", "methods"],
     "Problem": ["task", "config", "options", "overrides", "bernstein", "tube"],
-    "Synthesis": ["synthesis", "synthesis_parts", "avoidance", "baseline", "certificate", "separation", "recovery"],
+    "Synthesis": ["synthesis", "synthesis_parts", "synthesis_adaptive", "avoidance", "baseline", "certificate", "separation", "recovery"],
     "Simulation": ["systems", "disturbance", "control", "simulator", "records", "robustness", "replay"],
-    "N-th order": ["backstepping", "stage_bounds", "cascade_models"],
+    "N-th order": ["backstepping", "stage_bounds", "synthesis_stages", "certificate_stages"],
     "Logs": ["mcaplog", "mcapread", "foxglove", "effort", "compare"],
     "Results": ["plotting", "report", "reproduction", "latex", "sweep"],
     "Populations": ["population", "population_study", "population_claims", "population_plots"],
