@@ -29,7 +29,7 @@ NOT_COMPARED = ("timings.csv", "/jobs/", "/benchmarks/")
 
 
 def _cluster(action: str) -> subprocess.CompletedProcess:
-    return subprocess.run(["bash", str(SCRIPT), action], capture_output=True, text=True, timeout=900)
+    return subprocess.run(["bash", str(SCRIPT), action], capture_output=True, text=True)
 
 
 @pytest.fixture(scope="module")

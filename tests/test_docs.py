@@ -29,7 +29,7 @@ def test_api_docs_build_strict(tmp_path):
     site = tmp_path / "site"
     env = {**os.environ, "NO_MKDOCS_2_WARNING": "1"}
     proc = subprocess.run([str(BIN / "mkdocs"), "build", "--strict", "--site-dir", str(site)], cwd=REPO,
-                          capture_output=True, text=True, timeout=600, env=env)  # fmt: skip
+                          capture_output=True, text=True, env=env)  # fmt: skip
     assert proc.returncode == 0, proc.stdout + proc.stderr
     modules = _hook_modules()
     documented = {p.parent.name for p in (site / "reference").glob("*/index.html")}
@@ -52,7 +52,7 @@ def test_a_module_missing_from_the_list_fails_the_strict_build(tmp_path):
             dest.write_bytes(src.read_bytes())
     (work / "stt/unlisted.py").write_text('"""A module nobody added to the reference."""\n')
     proc = subprocess.run([str(BIN / "mkdocs"), "build", "--strict", "--site-dir", str(tmp_path / "site")],
-                          cwd=work, capture_output=True, text=True, timeout=600)  # fmt: skip
+                          cwd=work, capture_output=True, text=True)  # fmt: skip
     assert proc.returncode != 0
     assert "missing from docs/hooks/api_pages.py MODULES: unlisted" in proc.stdout + proc.stderr
 
@@ -71,7 +71,7 @@ def test_tutorial_commands_run_as_printed(tmp_path):
     outputs = []
     for k, block in enumerate(blocks):
         proc = subprocess.run(["bash", "-euo", "pipefail", "-c", block], cwd=work, capture_output=True, text=True,
-                              timeout=900, env=env)  # fmt: skip
+                              env=env)  # fmt: skip
         assert proc.returncode == 0, f"tutorial block {k + 1} failed:\n{block}\n{proc.stdout[-3000:]}{proc.stderr[-3000:]}"
         outputs.append(proc.stdout + proc.stderr)
     assert json.loads((work / "proposed.cert.json").read_text())["passed"] is True

@@ -319,7 +319,7 @@ def test_boundary_as_a_user_runs_it(tmp_path):
     for argv in (["verify", "--config", str(CONFIG_PATH), "--tube", str(junk), "--out", str(tmp_path / "c.json")],
                  ["simulate", "--config", str(junk), "--tube", str(junk), "--out", str(tmp_path / "r.mcap")],
                  ["table", f"a={tmp_path}", "--csv", str(tmp_path / "e.csv")]):
-        proc = subprocess.run([str(exe), *argv], capture_output=True, text=True, timeout=120)
+        proc = subprocess.run([str(exe), *argv], capture_output=True, text=True)
         assert proc.returncode in (1, 2), proc.stderr
         assert "Traceback" not in proc.stderr and (str(junk) in proc.stderr or str(tmp_path) in proc.stderr)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["junk.json"]

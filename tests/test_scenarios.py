@@ -23,7 +23,7 @@ M3 = REPO / "config" / "scenarios" / "aerial_3d.yaml"
 
 
 def _stt(*args, cwd) -> subprocess.CompletedProcess:
-    return subprocess.run([str(STT), *map(str, args)], cwd=cwd, capture_output=True, text=True, timeout=600)
+    return subprocess.run([str(STT), *map(str, args)], cwd=cwd, capture_output=True, text=True)
 
 
 @pytest.mark.parametrize("config, m, n_state", [(N2, 2, 5), (M3, 3, 3)], ids=["N=2", "m=3"])

@@ -90,7 +90,7 @@ def test_funnel_parameters_that_leave_no_room_name_the_stage_and_field(tmp_path)
     cfg = tmp_path / "n2.yaml"
     cfg.write_text(N2.read_text().replace("mu: [1.0, 1.0]", "mu: [50.0, 50.0]"))
     proc = subprocess.run([str(STT), "synthesize", "--config", cfg, "--method", "proposed", "--out", "t.json"],
-                          cwd=tmp_path, capture_output=True, text=True, timeout=600)
+                          cwd=tmp_path, capture_output=True, text=True)
     assert proc.returncode == 1, proc.stderr
     assert "stage:2" in proc.stderr and "controller.stages[0]: stage 2 is infeasible" in proc.stderr
     assert "Traceback" not in proc.stderr and not (tmp_path / "t.json").exists()

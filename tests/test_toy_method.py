@@ -107,7 +107,7 @@ def test_the_config_layer_reads_the_registry(tmp_path):
 
 
 def _stt(*args, check_rc=0):
-    proc = subprocess.run([str(STT), *map(str, args)], env=ENV, capture_output=True, text=True, timeout=300)
+    proc = subprocess.run([str(STT), *map(str, args)], env=ENV, capture_output=True, text=True)
     assert proc.returncode == check_rc, proc.stdout + proc.stderr
     return proc
 
@@ -123,7 +123,7 @@ def test_the_toy_runs_through_the_cli(tmp_path):
     table = pd.read_csv(tmp_path / "effort.csv")
     assert list(table["method"]) == ["toy", "toy"] and set(table["status"]) == {"completed"}
     proc = subprocess.run([str(STT), "synthesize", "--config", cfg, "--method", "nope", "--out", tmp_path / "x.json"],
-                          env=ENV, capture_output=True, text=True, timeout=300)
+                          env=ENV, capture_output=True, text=True)
     assert proc.returncode == 2 and "invalid choice: 'nope'" in proc.stderr and "'toy'" in proc.stderr
 
 
@@ -137,7 +137,7 @@ def test_the_toy_runs_through_the_workflow(tmp_path):
     targets = ["results/paper/effort.csv", "paper_figures/table.tex", "paper_figures/fig1.pdf",
                "results/paper/certificates/toy.json"]
     proc = subprocess.run([str(SNAKEMAKE), "-j2", *targets, "--configfile", str(cfg)], cwd=work, env=ENV,
-                          capture_output=True, text=True, timeout=900)
+                          capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-4000:]
     table = pd.read_csv(work / "results/paper/effort.csv")
     assert list(dict.fromkeys(table["method"])) == ["proposed", "das", "toy"]

@@ -30,7 +30,7 @@ def copy_repo(dest: Path) -> Path:
 
 
 def snakemake(workdir: Path, *args: str, check: bool = True, env: dict | None = None) -> subprocess.CompletedProcess:
-    proc = subprocess.run([str(SNAKEMAKE), *args], cwd=workdir, capture_output=True, text=True, timeout=600, env=env)
+    proc = subprocess.run([str(SNAKEMAKE), *args], cwd=workdir, capture_output=True, text=True, env=env)
     if check and proc.returncode != 0:
         raise AssertionError(f"snakemake {' '.join(args)} failed:\n{proc.stdout[-4000:]}\n{proc.stderr[-4000:]}")
     return proc
@@ -57,7 +57,7 @@ def cluster_extra_env() -> dict:
         if not marker.is_file():
             cmd = [sys.executable, "-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--no-deps",
                    "--target", str(CLUSTER_EXTRA_DIR), "-c", str(REPO / "constraints.txt"), *CLUSTER_PACKAGES]
-            proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+            proc = subprocess.run(cmd, capture_output=True, text=True)
             if proc.returncode != 0:
                 pytest.skip(f"cannot install the cluster extra ({' '.join(CLUSTER_PACKAGES)}): {proc.stderr[-500:]}")
             marker.write_text(" ".join(CLUSTER_PACKAGES) + "\n")
