@@ -1,7 +1,8 @@
 """``reproduction.md``: every published number beside ours, and the status of each claim.
 
-Inputs are files only (the effort table, the replay table, the certificates, the tubes
-and the paper's published numbers), so the report never re-runs anything.
+Inputs are files only (the effort table, the effort limit, the replay table, the
+certificates, the tubes and the paper's published numbers), so the report never re-runs
+anything.
 
 Claims checked (the paper's Section Comparison and abstract):
 
@@ -21,7 +22,7 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-__all__ = ["skipped_notes", "claims", "robustness_claims", "robustness_section", "reproduction_markdown", "REDUCTION_TOTAL_MIN", "REDUCTION_EACH_MIN"]
+__all__ = ["skipped_notes", "claims", "limit_section", "robustness_claims", "robustness_section", "reproduction_markdown", "REDUCTION_TOTAL_MIN", "REDUCTION_EACH_MIN"]
 
 REDUCTION_TOTAL_MIN = 0.40
 REDUCTION_EACH_MIN = 0.30
@@ -121,6 +122,58 @@ def _replay_section(replay: pd.DataFrame, simulation: Mapping | None) -> list[st
     for r in replay.itertuples(index=False):
         lines.append(f"| {r.input} {r.quantity} | {r.paper:.3f} | {r.ours:.3f} | {r.difference:+.3f} | {100 * r.relative:+.1f} % |")
     return lines + [""]
+
+
+def limit_section(limit: Mapping, effort: pd.DataFrame) -> list[str]:
+    """The ``reproduction.md`` section (Markdown lines) setting each run's ``int u^2 dt``
+    (``effort.csv``) beside the task's effort limit (``effort_limit.json``, docs/design.md
+    section 14): the bracket [certified lower bound, best found] and the ratios."""
+    lines = ["## Effort against the physical limit", ""]
+    if limit["status"] == "not evaluated":
+        return lines + [f"Not evaluated: {limit['reason']}", ""]
+    best, low = limit.get("best"), limit["lower_bound"]
+    bound = low["dual_bound"]
+    n_ok = sum(s["status"] == "ok" for s in limit["starts"])
+    lines += ["The least integral of |u|^2 dt that any input held over the control period and within u_max "
+              "needs for this task (same robot, y(0), target box, workspace and obstacles, the disturbance "
+              "known; `results/<run>/effort_limit.json`). The obstacle-free problem is convex and its dual "
+              f"bound {_fmt(bound)} is a certified lower bound; the best of {len(limit['starts'])} starts of the "
+              f"problem with obstacles ({n_ok} solved) is an input that does the task, an upper bound. The limit "
+              "lies between the two.", "",
+              "| effort | " + " | ".join(f"int {i}^2 dt" for i in _inputs(effort)) + " | total |",
+              "|---|" + "---:|" * (len(_inputs(effort)) + 1)]
+    runs = []
+    for method in dict.fromkeys(str(v) for v in effort["method"]):
+        per = [_cell(effort, method, i, "int_sq_dt") for i in _inputs(effort)]
+        status = _status(effort, method)
+        runs.append((method, sum(per), status))
+        note = "" if status == "completed" else f" (run: {status})"
+        lines.append(f"| {_METHOD_NAMES.get(method, method)} run{note} | " + " | ".join(_fmt(v) for v in per)
+                     + f" | {_fmt(sum(per))} |")
+    lines.append(f"| limit, lower bound: obstacle-free optimum (dual bound {_fmt(bound)}) | "
+                 + " | ".join(_fmt(v) for v in low["per_input"]) + f" | {_fmt(low['total'])} |")
+    if best is None:
+        return lines + ["", f"No start of the problem with obstacles was solved ({limit['status']}): the limit "
+                        f"is at least {_fmt(bound)}, with no upper bound.", ""]
+    clip = "" if best["clip_m"] == 0 else f", clips an obstacle by {best['clip_m']:.2g} m on the RK4 grid"
+    lines += [f"| limit, best found (start: {best['start']}{clip}) | " + " | ".join(_fmt(v) for v in best["per_input"])
+              + f" | {_fmt(best['total'])} |", "",
+              f"Limit bracket: [{bound:.9g}, {best['total']:.9g}], relative width "
+              f"{(best['total'] - bound) / best['total']:.2g} (the split per input is that of the inputs found, "
+              "not a limit per input).", ""]
+    for method, total, status in runs:
+        name = _METHOD_NAMES.get(method, method)
+        if status != "completed":
+            lines.append(f"- the {name} run did not complete ({status}): not compared with the limit.")
+            continue
+        lo, hi = total / best["total"], total / bound
+        times = f"{lo:.2f}" if f"{lo:.2f}" == f"{hi:.2f}" else f"between {lo:.2f} and {hi:.2f}"
+        lines.append(f"- the {name} run needs {times} times the limit.")
+    return lines + [""]
+
+
+def _inputs(effort: pd.DataFrame) -> list[str]:
+    return sorted(effort["input"].unique(), key=lambda n: (len(n), n))
 
 
 def _certificate_section(certificates: Mapping[str, Mapping]) -> list[str]:
@@ -251,7 +304,7 @@ def robustness_claims(summary: pd.DataFrame, *, variant: str = "default") -> lis
 def _effort_only_section(effort: pd.DataFrame) -> list[str]:
     """This run's effort table, per input and method (no published numbers to set beside it)."""
     methods = list(dict.fromkeys(str(v) for v in effort["method"]))
-    inputs = sorted(effort["input"].unique(), key=lambda n: (len(n), n))
+    inputs = _inputs(effort)
     lines = ["## Control effort, per input", "",
              "| input | row | " + " | ".join(f"ours: {_METHOD_NAMES.get(mt, mt)}" for mt in methods) + " |",
              "|---|---|" + "---:|" * len(methods)]
@@ -300,7 +353,7 @@ def reproduction_markdown(*, effort: pd.DataFrame, replay: pd.DataFrame | None, 
                           tubes: Mapping[str, Mapping], published: Mapping, u_max: Sequence[float], label: str,
                           simulation: Mapping | None = None, robustness: pd.DataFrame | None = None,
                           claim_variants: pd.DataFrame | None = None, claim_summary: Mapping | None = None,
-                          methods: Sequence[str] = ("proposed", "das")) -> str:
+                          methods: Sequence[str] = ("proposed", "das"), limit: Mapping | None = None) -> str:
     lines = [f"# Reproduction report ({label})", "",
              "Generated by the workflow from files only; every number below comes from this run.", ""]
     m = int(effort["input"].nunique())
@@ -314,6 +367,8 @@ def reproduction_markdown(*, effort: pd.DataFrame, replay: pd.DataFrame | None, 
         lines.append(f"| {claim} | {measured} | {verdict} |")
     lines.append("")
     lines += _effort_section(effort, published) if m == 2 else _effort_only_section(effort)
+    if limit is not None:
+        lines += limit_section(limit, effort)
     if replay is not None:
         lines += _replay_section(replay, simulation)
     if claim_variants is not None and claim_summary is not None:

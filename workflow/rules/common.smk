@@ -56,7 +56,7 @@ def all_logs():
 
 
 def paper_artifacts():
-    out = [f"{RESULTS}/effort.csv"] + ([f"{RESULTS}/replay.csv"] if PLANAR else [])
+    out = [f"{RESULTS}/effort.csv", f"{RESULTS}/effort_limit.json"] + ([f"{RESULTS}/replay.csv"] if PLANAR else [])
     out += expand(f"{RESULTS}/certificates/{{method}}.json", method=METHODS)
     out += list(all_logs().values())
     out += expand(f"{FIGURES}/{{name}}.{{ext}}", name=["fig1", "fig2"], ext=["pdf", "png"])

@@ -72,6 +72,7 @@ rule reproduction_report:
     """Every published number beside ours, and the status of each claim."""
     input:
         effort=f"{RESULTS}/effort.csv",
+        limit=f"{RESULTS}/effort_limit.json",
         **({"replay": f"{RESULTS}/replay.csv"} if PLANAR else {}),
         # Studies that need the proposed method are absent with `methods: [das]`.
         **({"robustness": f"{RESULTS}/robustness.csv"} if robustness_artifacts() else {}),

@@ -9,6 +9,7 @@ with logged(snakemake.log[0]):
     inputs = dict(snakemake.input.items())
     text = reproduction_markdown(
         effort=pd.read_csv(snakemake.input.effort),
+        limit=load_json(snakemake.input.limit),
         replay=pd.read_csv(snakemake.input.replay) if "replay" in snakemake.input.keys() else None,
         robustness=pd.read_csv(inputs["robustness"]) if "robustness" in inputs else None,
         claim_variants=pd.read_csv(inputs["claim_variants"]) if "claim_variants" in inputs else None,
