@@ -122,9 +122,10 @@ def _input_gain(system, x0, m: int):
     raise NotEvaluated(f"system.model: no output map g(x) is transcribed for the {name} model")
 
 
-def _period_integrals(g, d, a: float, steps: int, dt: float):
-    """Integrals of ``g`` and ``d`` from ``a`` to each of ``steps`` RK4 step ends (Simpson)."""
-    t = a + np.arange(2 * steps + 1) * (dt / 2.0)
+def _period_integrals(g, d, t: np.ndarray, dt: float):
+    """Integrals of ``g`` and ``d`` from ``t[0]`` to each RK4 step end of the half-step grid
+    ``t`` (Simpson: ``dt / 6 (f(a) + 4 f(a + dt / 2) + f(a + dt))``)."""
+    steps = (t.size - 1) // 2
     w = np.array([1.0, 4.0, 1.0]) * (dt / 6.0)
     gv, dv = g(t), d(t)
     ends = [2 * j for j in range(steps)]
@@ -150,15 +151,18 @@ def limit_problem(task, system, u_max, simulation) -> LimitProblem:
     def d(t):
         return dist.on_grid(np.asarray(t, dtype=float), table=table)
 
-    periods = [(k * period, sub, dt) for k in range(n_full)]
+    # The simulator's half-step grid, index times half step (a random disturbance's hold
+    # boundaries fall where the simulator's do).
+    half = np.arange(2 * sub + 1)
+    periods = [((2 * k * sub + half) * (dt / 2.0), dt) for k in range(n_full)]
     if rest > 1e-9 * task.t_c:  # a last, shorter period up to t_c
         steps = max(1, int(math.ceil(rest / dt - 1e-9)))
-        periods.append((n_full * period, steps, rest / steps))
-    parts = [_period_integrals(g, d, a, s, h) for a, s, h in periods]
+        periods.append((n_full * period + np.arange(2 * steps + 1) * (rest / steps / 2.0), rest / steps))
+    parts = [_period_integrals(g, d, t, h) for t, h in periods]
     width = max(G.shape[0] for G, _ in parts)
     dense_g = np.stack([np.concatenate([G, np.repeat(G[-1:], width - len(G), 0)]) for G, _ in parts])
     dense_d = np.stack([np.concatenate([D, np.repeat(D[-1:], width - len(D), 0)]) for _, D in parts])
-    nodes = np.array([a for a, _, _ in periods] + [task.t_c])
+    nodes = np.array([t[0] for t, _ in periods] + [task.t_c])
     obstacles = []
     for obs in task.obstacles:
         A, b = obs.A_array, obs.b_array

@@ -150,7 +150,8 @@ def limit_section(limit: Mapping, effort: pd.DataFrame) -> list[str]:
         note = "" if status == "completed" else f" (run: {status})"
         lines.append(f"| {_METHOD_NAMES.get(method, method)} run{note} | " + " | ".join(_fmt(v) for v in per)
                      + f" | {_fmt(sum(per))} |")
-    lines.append(f"| limit, lower bound: obstacle-free optimum (dual bound {_fmt(bound)}) | "
+    solved = "" if low["obstacle_free_status"] == "ok" else f", IPOPT: {low['obstacle_free_status']}"
+    lines.append(f"| limit, lower bound: obstacle-free optimum (dual bound {_fmt(bound)}{solved}) | "
                  + " | ".join(_fmt(v) for v in low["per_input"]) + f" | {_fmt(low['total'])} |")
     if best is None:
         return lines + ["", f"No start of the problem with obstacles was solved ({limit['status']}): the limit "

@@ -22,7 +22,7 @@ needs_latex = pytest.mark.skipif(
 )
 
 COMPUTE_RULES = ["synthesize-proposed", "synthesize-das", "certify-proposed", "certify-das", "simulate-proposed",
-                 "simulate-das", "simulate-proposed-saturated", "replay-published", "robustness", "claim-robustness"]
+                 "simulate-das", "simulate-proposed-saturated", "replay-published", "robustness", "claim-robustness", "effort-limit"]
 
 
 @pytest.fixture(scope="module")

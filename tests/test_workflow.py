@@ -5,6 +5,7 @@ Runs snakemake in a subprocess (as a user would), so these are the slowest tests
 
 from __future__ import annotations
 
+import json
 import subprocess
 from pathlib import Path
 
@@ -53,6 +54,7 @@ ARTIFACTS = [
     "results/paper/logs/das.mcap",
     "results/paper/logs/proposed-saturated.mcap",
     "results/paper/effort.csv",
+    "results/paper/effort_limit.json",
     "results/paper/replay.csv",
     "results/paper/robustness.csv",
     "results/paper/robustness_runs.csv",
@@ -83,6 +85,22 @@ def test_effort_csv_columns_and_table_agree(paper_run):
             assert parsed[(row.input, col, row.method)] == pytest.approx(round(getattr(row, col), 3), abs=5e-4)
 
 
+def test_reproduction_report_sets_each_run_beside_the_effort_limit(paper_run):
+    limit = json.loads((paper_run / "results/paper/effort_limit.json").read_text())
+    effort = pd.read_csv(paper_run / "results/paper/effort.csv")
+    report = (paper_run / "paper_figures/reproduction.md").read_text()
+    section = report.split("## Effort against the physical limit")[1].split("\n## ")[0]
+    low, best = limit["lower_bound"]["dual_bound"], limit["best"]["total"]
+    assert limit["status"] == "ok" and low <= best
+    assert f"Limit bracket: [{low:.9g}, {best:.9g}]" in section
+    for method, name in (("proposed", "proposed"), ("das", "Das et al.")):
+        rows = effort[effort["method"] == method]
+        total = float(rows["int_sq_dt"].sum())
+        assert all(f"{v:.3f}" in section for v in rows["int_sq_dt"]) and f"{total:.3f}" in section
+        assert f"the {name} run needs {total / best:.2f} times the limit" in section, section
+    print(section)
+
+
 def test_rerun_with_nothing_changed_runs_nothing(paper_run):
     proc = snakemake(paper_run, "-n", "-j2")
     assert planned_rules(proc) == set(), proc.stdout
@@ -100,7 +118,7 @@ def test_changing_the_gain_reruns_simulation_not_synthesis(paper_run):
     path = _override(paper_run, "gain", lambda c: c["controller"].update(K=[2.0, 2.0]))
     rules = planned_rules(snakemake(paper_run, "-n", "-j2", "--configfile", str(path)))
     assert {"simulate", "simulate_saturated", "effort_table", "figures"} <= rules
-    assert "synthesize" not in rules and "certify" not in rules
+    assert "synthesize" not in rules and "certify" not in rules and "effort_limit" not in rules
 
 
 def test_changing_an_obstacle_reruns_everything(paper_run):
@@ -115,7 +133,7 @@ def test_changing_an_obstacle_reruns_everything(paper_run):
 def test_two_clean_runs_are_byte_identical(paper_run, tmp_path):
     work = copy_repo(tmp_path)
     snakemake(work, "-j2")
-    for rel in ["results/paper/effort.csv", "paper_figures/table.tex", "results/paper/tubes/proposed.json",
+    for rel in ["results/paper/effort.csv", "paper_figures/table.tex", "results/paper/effort_limit.json", "results/paper/tubes/proposed.json",
                 "results/paper/tubes/das.json", "results/paper/logs/proposed.mcap", "results/paper/logs/das.mcap",
                 "results/paper/logs/proposed-saturated.mcap", "paper_figures/fig1.png", "paper_figures/fig2.pdf"]:
         assert (paper_run / rel).read_bytes() == (work / rel).read_bytes(), rel

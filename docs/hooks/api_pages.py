@@ -25,7 +25,7 @@ MODULES = {
     "Synthesis": ["synthesis", "synthesis_parts", "avoidance", "baseline", "certificate", "separation", "recovery"],
     "Simulation": ["systems", "disturbance", "control", "simulator", "records", "robustness", "replay"],
     "N-th order": ["backstepping", "stage_bounds", "cascade_models"],
-    "Logs": ["mcaplog", "mcapread", "foxglove", "effort", "compare"],
+    "Logs": ["mcaplog", "mcapread", "foxglove", "effort", "effort_limit", "compare"],
     "Results": ["plotting", "report", "reproduction", "latex", "sweep"],
     "Populations": ["population", "population_study", "population_claims", "population_plots"],
     "Plumbing": ["cli", "jobs", "inputs", "atomic", "jsonsafe", "errors"],
