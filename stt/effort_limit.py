@@ -322,8 +322,7 @@ class _Transcription:
 def solve_obstacle_free(problem: LimitProblem):
     """The convex obstacle-free problem: ``(Trajectory, status, terminal multiplier)``."""
     form = _Transcription(problem, "free")
-    y = problem.y0 + np.outer(np.linspace(0.0, 1.0, problem.n + 1), np.zeros(problem.m))
-    u, _, lam_g, status, _ = form.solve(y, np.zeros((problem.n, problem.m)))
+    u, _, lam_g, status, _ = form.solve(np.tile(problem.y0, (problem.n + 1, 1)), np.zeros((problem.n, problem.m)))
     return trajectory(problem, u), status, lam_g[(problem.n - 1) * problem.m: problem.n * problem.m]
 
 
