@@ -14,7 +14,7 @@ import numpy as np
 from . import avoidance as av
 from . import synthesis_stages as sg
 from .options import ProposedOptions
-from .synthesis import _CACHE, _TIMEOUT, ProposedSynthesizer, synthesizer_for
+from .synthesis import _CACHE, _SUCCESS, _TIMEOUT, ProposedSynthesizer, synthesizer_for
 from .synthesis_parts import SynthesisResult, _first_piece_count, _public, _raise_failure
 from .task import SystemBounds, Task, as_axis_vector
 from .tube import BernsteinTube
@@ -38,7 +38,7 @@ def _relaxation(task: Task, bounds: SystemBounds, options: ProposedOptions, u_ma
 
 def _relaxation_summary(result: SynthesisResult) -> dict:
     return {"form": "sampled", "samples": result.avoidance.get("samples"), "status": result.status,
-            "iterations": result.iterations, "success": bool(result.success)}
+            "iterations": result.iterations, "success": result.status in _SUCCESS}
 
 
 
@@ -68,7 +68,10 @@ def synthesize_adaptive(task: Task, bounds: SystemBounds, options: ProposedOptio
     iters = rounds = 0
     if relaxed is not None:
         solve, iters = relaxed.solve_time_s, relaxed.iterations
-    if relaxed is not None and not relaxed.success:
+    # IPOPT's verdict on the relaxation decides (the strict tolerance-0 judgement is for tubes
+    # returned, not for a filter).
+    relaxed_ok = relaxed is None or relaxed.status in _SUCCESS
+    if not relaxed_ok:
         result = replace(relaxed, avoidance={"form": "subdivision", "pieces": 0, "breaks": [],
                                              "relaxation": _relaxation_summary(relaxed)})
     else:
@@ -76,7 +79,7 @@ def synthesize_adaptive(task: Task, bounds: SystemBounds, options: ProposedOptio
         x0 = None if initial_tube is None else synth.guess_from(task, initial_tube)
         result = synth.solve(task, bounds, options, u_max=u_max, x0=x0, raise_on_failure=False, stages=stages)
         build, solve, iters = synth.build_time_s, solve + result.solve_time_s, iters + result.iterations
-    if adaptive and relaxed.success:
+    if adaptive and relaxed_ok:
         breaks = np.asarray(result.avoidance["breaks"])
         halved = False
         while rounds < av.MAX_REFINE_ROUNDS and result.status not in _TIMEOUT and solve < options.timeout_s:

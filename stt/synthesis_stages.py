@@ -60,7 +60,7 @@ def stage_start(W: np.ndarray, t_c: float) -> np.ndarray:
     a solution is judged with (as :meth:`stt.synthesis.ProposedSynthesizer.solve` does with
     the lifted variables)."""
     W = np.asarray(W, dtype=float)
-    rate = np.diff(W, axis=1) * (W.shape[1] - 1) / t_c
+    rate = (W.shape[1] - 1) / t_c * np.diff(W, axis=1)  # as the NLP's d / t_c * dW, bit for bit
     return np.concatenate([np.abs(rate).max(axis=1), W.min(axis=1)])
 
 
