@@ -192,41 +192,56 @@ def _boxes_overlap(lo1, hi1, lo2, hi2, margin: float = 0.0) -> bool:
     return bool(np.all(np.asarray(lo1) - margin < np.asarray(hi2)) and np.all(np.asarray(lo2) - margin < np.asarray(hi1)))
 
 
+def _free_cells(obstacles, axes, half_width: float) -> np.ndarray:
+    """Grid cells (centres on ``axes``, one array per output axis) where a box of ``half_width``
+    meets no obstacle ``(lower, upper)``."""
+    grids = np.meshgrid(*axes, indexing="ij")
+    free = np.ones(grids[0].shape, dtype=bool)
+    e = 1e-9  # touching is not meeting (grid coordinates carry float error)
+    for lo, hi in obstacles:
+        hit = np.ones_like(free)
+        for i, G in enumerate(grids):
+            hit &= (G + half_width > lo[i] + e) & (G - half_width < hi[i] - e)
+        free &= ~hit
+    return free
+
+
+def _dilate(reach: np.ndarray) -> np.ndarray:
+    """``reach`` grown by one cell along each axis, both ways (2m-neighbour moves)."""
+    grown = reach.copy()
+    for axis in range(reach.ndim):
+        head = [slice(None)] * reach.ndim
+        tail = [slice(None)] * reach.ndim
+        head[axis], tail[axis] = slice(1, None), slice(None, -1)
+        grown[tuple(head)] |= reach[tuple(tail)]
+        grown[tuple(tail)] |= reach[tuple(head)]
+    return grown
+
+
 def has_passage(obstacles, *, start, goal, workspace, half_width: float, grid_m: float) -> bool:
     """Whether a box of ``half_width`` slides from ``start`` to ``goal`` (centres) clear of every
     obstacle ``(lower, upper)`` and inside ``workspace`` ``(lower, upper)``: breadth-first search
-    over box centres on a grid of ``grid_m`` (4-neighbour moves, so diagonal squeezes are not used).
+    over box centres on an m-dimensional grid of ``grid_m`` (moves along one axis at a time:
+    4 neighbours in the plane, 6 in 3-D, so diagonal squeezes are not used).
     Conservative: a passage narrower than one grid cell beyond ``half_width`` may be missed.
     """
     w_lo, w_hi = (np.asarray(v, dtype=float) for v in workspace)
-    xs = np.arange(w_lo[0] + half_width, w_hi[0] - half_width + 1e-9, grid_m)
-    ys = np.arange(w_lo[1] + half_width, w_hi[1] - half_width + 1e-9, grid_m)
-    if xs.size == 0 or ys.size == 0:
+    axes = [np.arange(lo + half_width, hi - half_width + 1e-9, grid_m) for lo, hi in zip(w_lo, w_hi)]
+    if any(a.size == 0 for a in axes):
         return False
-    X, Y = np.meshgrid(xs, ys, indexing="ij")
-    free = np.ones(X.shape, dtype=bool)
-    for lo, hi in obstacles:
-        e = 1e-9  # touching is not meeting (grid coordinates carry float error)
-        free &= ~((X + half_width > lo[0] + e) & (X - half_width < hi[0] - e)
-                  & (Y + half_width > lo[1] + e) & (Y - half_width < hi[1] - e))
+    free = _free_cells(obstacles, axes, half_width)
 
     def cell(p):
-        return (int(np.clip(round((p[0] - xs[0]) / grid_m), 0, xs.size - 1)),
-                int(np.clip(round((p[1] - ys[0]) / grid_m), 0, ys.size - 1)))
+        return tuple(int(np.clip(round((p[i] - a[0]) / grid_m), 0, a.size - 1)) for i, a in enumerate(axes))
 
     a, b = cell(start), cell(goal)
     if not (free[a] and free[b]):
         return False
-    # Flood fill by repeated 4-neighbour dilation within the free cells (breadth-first by layers).
+    # Flood fill by repeated one-cell dilation within the free cells (breadth-first by layers).
     reach = np.zeros_like(free)
     reach[a] = True
     while not reach[b]:
-        grown = reach.copy()
-        grown[1:, :] |= reach[:-1, :]
-        grown[:-1, :] |= reach[1:, :]
-        grown[:, 1:] |= reach[:, :-1]
-        grown[:, :-1] |= reach[:, 1:]
-        grown &= free
+        grown = _dilate(reach) & free
         if np.array_equal(grown, reach):
             return False
         reach = grown
@@ -311,18 +326,41 @@ def _vary(cfg: dict, vary: VarySpec, rng: np.random.Generator) -> None:
                 sim["initial_state"] = x0
 
 
+def _normals(axis: np.ndarray) -> list[np.ndarray]:
+    """An orthonormal basis of the directions across the segment ``axis`` (a unit vector in m-D):
+    in the plane the left normal; in 3-D the horizontal one (in the y1-y2 plane), then the one
+    that points up (along the last axis) as far as it can; beyond, Gram-Schmidt on the unit axes."""
+    m = axis.size
+    if m == 2:
+        return [np.array([-axis[1], axis[0]])]
+    first = np.zeros(m)
+    first[:2] = (-axis[1], axis[0])
+    out: list[np.ndarray] = []
+    for c in [first, *np.eye(m)[::-1]]:
+        v = c - axis * (axis @ c) - sum((n * (n @ c) for n in out), np.zeros(m))
+        if np.linalg.norm(v) > 1e-9:
+            out.append(v / np.linalg.norm(v))
+        if len(out) == m - 1:
+            break
+    return out
+
+
 def _draw_obstacles(cfg: dict, spec: ObstacleSpec, rng: np.random.Generator) -> list[tuple[list, list]]:
+    """``count`` boxes in the output space (m sides each): centre a fraction ``along`` of the way from
+    y(0) to T's centre, offset by ``lateral`` along each of the m - 1 directions across that segment."""
     task = cfg["task"]
     s = np.asarray(task["y0"], dtype=float)
     t_lo, t_hi = np.asarray(task["target_set"]["lower"]), np.asarray(task["target_set"]["upper"])
     g = (t_lo + t_hi) / 2
     axis = (g - s) / max(np.linalg.norm(g - s), 1e-12)
-    normal = np.array([-axis[1], axis[0]])
+    normals = _normals(axis)
     k = int(rng.integers(spec.count[0], spec.count[1] + 1))
     out = []
     for _ in range(k):
-        side = rng.uniform(*spec.side, size=2)
-        centre = s + (g - s) * rng.uniform(*spec.along) + normal * rng.uniform(*spec.lateral)
+        side = rng.uniform(*spec.side, size=s.size)
+        along = rng.uniform(*spec.along)
+        offset = sum(n * lat for n, lat in zip(normals, rng.uniform(*spec.lateral, size=len(normals))))
+        centre = s + (g - s) * along + offset
         lo, hi = _r(centre - side / 2), _r(centre + side / 2)
         out.append((lo, hi))
     return out

@@ -9,14 +9,18 @@ Claims (Section Comparison of the paper, read per environment; docs/design.md se
   as a distribution, and the share meeting "about 50 %" read as ``>= 40 %`` total and
   ``>= 30 %`` on each input, per (alpha mode, variant);
 * **C4** the saturated PPC keeps the robot in the proposed tube under every disturbance
-  bounded by ``d_up`` that was tried (random and worst case), per alpha mode;
+  bounded by ``d_up`` that was tried (random and worst case), per alpha mode; for an N-th
+  order cascade a run whose stage error left its funnel counts as an exit (the guarantee's
+  premise failed), and is also counted on its own;
 * **C5** the Das et al. tube passes the all-t certificate, per variant.
 
 Every environment is counted. A claim is evaluated where its inputs exist (``n``, the
 denominator); the others are tallied by status (``infeasible:<solver status>``,
-``tube_exit``, ...), never dropped. Shares and medians carry a percentile bootstrap
-95 % interval (``n`` resamples of the environments, seeded: the same table gives the
-same interval).
+``tube_exit``, ``funnel_exit``, ...), never dropped. A claim whose methods the population
+does not run (e.g. no Das et al. variant) is listed under ``not_evaluated`` with the reason.
+Any number of inputs: "each input" is every ``u<i>`` column of the summary. Shares and
+medians carry a percentile bootstrap 95 % interval (``n`` resamples of the environments,
+seeded: the same table gives the same interval).
 """
 
 from __future__ import annotations
@@ -83,18 +87,36 @@ def _share(flags: pd.Series, rows: pd.DataFrame, n_envs: int, spec_boot: tuple[i
     return doc
 
 
+def _inputs(table: pd.DataFrame) -> list[str]:
+    """The inputs of a summary table, ``u1 .. um`` (from its ``u<i>_sum_sq`` columns)."""
+    m = sum(1 for c in table.columns if c.startswith("u") and c.endswith("_sum_sq"))
+    return [f"u{i + 1}" for i in range(m)]
+
+
 def reduction_table(table: pd.DataFrame, proposed: str, das: str) -> pd.DataFrame:
-    """Per environment where both runs completed: reductions (total, u1, u2)."""
+    """Per environment where both runs completed: reductions (total and per input ``u1 .. um``)."""
     p, d = _rows(table, proposed), _rows(table, das)
     both = [e for e in p.index if e in d.index and _b(p.at[e, "feasible"]) and _b(d.at[e, "feasible"])
             and p.at[e, "sim_status"] == "completed" and d.at[e, "sim_status"] == "completed"]
+    inputs = _inputs(table)
     out = []
     for e in both:
-        ps = [float(p.at[e, f"u{i}_sum_sq"]) for i in (1, 2)]
-        ds = [float(d.at[e, f"u{i}_sum_sq"]) for i in (1, 2)]
-        out.append({"env": e, "reduction_total": 1 - sum(ps) / sum(ds), "reduction_u1": 1 - ps[0] / ds[0],
-                    "reduction_u2": 1 - ps[1] / ds[1]})
-    return pd.DataFrame(out, columns=["env", "reduction_total", "reduction_u1", "reduction_u2"])
+        ps = [float(p.at[e, f"{u}_sum_sq"]) for u in inputs]
+        ds = [float(d.at[e, f"{u}_sum_sq"]) for u in inputs]
+        out.append({"env": e, "reduction_total": 1 - sum(ps) / sum(ds),
+                    **{f"reduction_{u}": 1 - a / b for u, a, b in zip(inputs, ps, ds)}})
+    return pd.DataFrame(out, columns=["env", "reduction_total"] + [f"reduction_{u}" for u in inputs])
+
+
+def _each_input(red: pd.DataFrame, threshold: float) -> pd.Series:
+    """Whether every input's reduction reaches ``threshold``, per environment."""
+    cols = [c for c in red.columns if c.startswith("reduction_u")]
+    return (red[cols] >= threshold).all(axis=1)
+
+
+def _exits(rows: pd.DataFrame) -> pd.Series:
+    """Disturbance runs of each tube that did not complete (tube or funnel exits)."""
+    return rows["mc_random_exits"].astype(int) + rows["mc_worst_exits"].astype(int)
 
 
 def _bins(overlap: pd.Series) -> pd.Series:
@@ -109,7 +131,9 @@ def claims(table: pd.DataFrame, *, bootstrap_n: int, bootstrap_seed: int) -> dic
     n_envs = len(envs)
     methods = list(dict.fromkeys(table["method"]))
     boot = (bootstrap_n, bootstrap_seed)
+    cascade = "mc_funnel_exits" in table.columns  # an N >= 2 population (stt.population_study.row_columns)
     doc: dict[str, Any] = {"format": "stt-population-claims/1", "environments": n_envs, "methods": methods,
+                           "inputs": _inputs(table),
                            "claims": dict(CLAIMS), "C1": {}, "C2": {}, "C3": {}, "C4": {}, "C5": {},
                            "C1_by_straight_overlap": {}, "feasible": {}, "proposed_certified": {}}
     for m in methods:
@@ -121,20 +145,24 @@ def claims(table: pd.DataFrame, *, bootstrap_n: int, bootstrap_seed: int) -> dic
         within = (ok["sim_status"] == "completed") & (ok["peak_over_u_max"].astype(float) <= 1.0)
         peaks = ok["peak_over_u_max"].astype(float)
         doc["C1"][m] = _share(within, rows, n_envs, boot, peak_max=_g(peaks.max()) if len(peaks) else None,
-                              tube_exit=int((ok["sim_status"] == "tube_exit").sum()))
+                              tube_exit=int((ok["sim_status"] == "tube_exit").sum()),
+                              **({"funnel_exit": int((ok["sim_status"] == "funnel_exit").sum())} if cascade else {}))
         bins = _bins(ok["straight_overlap_m"])
         doc["C1_by_straight_overlap"][m] = [
             {"straight_overlap": str(label), "holds": int(within[bins == label].sum()), "of": int((bins == label).sum()),
              "peak_median": _g(peaks[bins == label].median()) if (bins == label).any() else None}
             for label in bins.cat.categories]
-        robust = (ok["sat_status"] == "completed") & (ok["mc_random_exits"].astype(int) == 0) & (ok["mc_worst_exits"].astype(int) == 0)
+        robust = (ok["sat_status"] == "completed") & (_exits(ok) == 0)
         doc["C4"][m] = _share(robust, rows, n_envs, boot,
                               # The config's own disturbance (constant, at the bound) counts with the worst cases.
                               random_only=bootstrap((ok["mc_random_exits"].astype(int) == 0).astype(float),
                                                     stat="mean", n=bootstrap_n, seed=bootstrap_seed),
                               worst_only=bootstrap(((ok["mc_worst_exits"].astype(int) == 0) & (ok["sat_status"] == "completed")).astype(float),
                                                    stat="mean", n=bootstrap_n, seed=bootstrap_seed),
-                              runs_per_tube=int(ok["mc_runs"].astype(int).max()) if len(ok) else 0)
+                              runs_per_tube=int(ok["mc_runs"].astype(int).max()) if len(ok) else 0,
+                              **({"funnel_exits": int(ok["mc_funnel_exits"].astype(int).sum()),
+                                  "saturated_funnel_exit": int((ok["sat_status"] == "funnel_exit").sum())}
+                                 if cascade else {}))
         doc["proposed_certified"][m] = {"holds": int(sum(_b(v) for v in ok["certificate_passed"])), "of": int(len(ok))}
     for d in (x for x in DAS_METHODS if x in methods):
         rows = _rows(table, d)
@@ -159,14 +187,29 @@ def claims(table: pd.DataFrame, *, bootstrap_n: int, bootstrap_seed: int) -> dic
                     median=bootstrap(tot, stat="median", n=bootstrap_n, seed=bootstrap_seed),
                     iqr=[_g(tot.quantile(0.25)), _g(tot.quantile(0.75))],
                     share_total_ge_40=bootstrap((tot >= 0.4).astype(float), stat="mean", n=bootstrap_n, seed=bootstrap_seed),
-                    share_each_input_ge_30=bootstrap(((red["reduction_u1"] >= 0.3) & (red["reduction_u2"] >= 0.3)).astype(float),
+                    share_each_input_ge_30=bootstrap(_each_input(red, 0.3).astype(float),
                                                      stat="mean", n=bootstrap_n, seed=bootstrap_seed),
-                    share_claim=bootstrap(((tot >= 0.4) & (red["reduction_u1"] >= 0.3) & (red["reduction_u2"] >= 0.3)).astype(float),
+                    share_claim=bootstrap(((tot >= 0.4) & _each_input(red, 0.3)).astype(float),
                                           stat="mean", n=bootstrap_n, seed=bootstrap_seed),
                     share_negative=_g(float((tot < 0).mean())),
-                    median_u1=_g(red["reduction_u1"].median()), median_u2=_g(red["reduction_u2"].median()))
+                    **{f"median_{u}": _g(red[f"reduction_{u}"].median()) for u in _inputs(table)})
             doc["C3"][key] = entry
+    doc["not_evaluated"] = _unevaluated(methods)
     return doc
+
+
+def _unevaluated(methods: Sequence[str]) -> dict[str, str]:
+    """Each claim the population's methods cannot evaluate, with the reason."""
+    proposed = [m for m in PROPOSED_METHODS if m in methods]
+    das = [d for d in DAS_METHODS if d in methods]
+    out = {}
+    for claim, needs in (("C1", proposed), ("C4", proposed), ("C2", das), ("C5", das)):
+        if not needs:
+            kind = "a proposed method" if claim in ("C1", "C4") else "a Das et al. variant"
+            out[claim] = f"population.methods has no {kind}"
+    if not (proposed and das):
+        out["C3"] = "needs a proposed method and a Das et al. variant in population.methods"
+    return out
 
 
 def worst_environments(table: pd.DataFrame, claim: str, method: str, *, k: int, das: str = "das") -> list[dict]:
@@ -179,7 +222,7 @@ def worst_environments(table: pd.DataFrame, claim: str, method: str, *, k: int, 
             peak = float(r["peak_over_u_max"])
             if r["sim_status"] != "completed" or peak > 1.0:
                 out.append((-(peak + (10.0 if r["sim_status"] != "completed" else 0.0)), e,
-                            f"peak |u|/u_max = {peak:.3f}" + (", left its tube" if r["sim_status"] != "completed" else "")))
+                            f"peak |u|/u_max = {peak:.3f}" + _ended(r["sim_status"])))
     elif claim == "C2":
         for e, r in ok.iterrows():
             peak = float(r["peak_over_u_max"])
@@ -187,14 +230,19 @@ def worst_environments(table: pd.DataFrame, claim: str, method: str, *, k: int, 
                 out.append((peak, e, f"peak |u|/u_max = {peak:.3f}"))
     elif claim == "C3":
         red = reduction_table(table, method, das)
-        for r in red.itertuples():
-            if not (r.reduction_total >= 0.4 and r.reduction_u1 >= 0.3 and r.reduction_u2 >= 0.3):
-                out.append((r.reduction_total, r.env, f"reduction {r.reduction_total:.0%} (u1 {r.reduction_u1:.0%}, u2 {r.reduction_u2:.0%})"))
+        each = _each_input(red, 0.3)
+        inputs = [c.removeprefix("reduction_") for c in red.columns if c.startswith("reduction_u")]
+        for (_, r), ok_each in zip(red.iterrows(), each):
+            if not (r["reduction_total"] >= 0.4 and ok_each):
+                per = ", ".join(f"{u} {r[f'reduction_{u}']:.0%}" for u in inputs)
+                out.append((r["reduction_total"], r["env"], f"reduction {r['reduction_total']:.0%} ({per})"))
     elif claim == "C4":
         for e, r in ok.iterrows():
             ex = int(r["mc_random_exits"]) + int(r["mc_worst_exits"]) + (r["sat_status"] != "completed")
             if ex:
-                out.append((-ex, e, f"{ex} of {int(r['mc_runs']) + 1} saturated runs left the tube"))
+                funnel = int(r["mc_funnel_exits"]) + (r["sat_status"] == "funnel_exit") if "mc_funnel_exits" in r else 0
+                out.append((-ex, e, f"{ex} of {int(r['mc_runs']) + 1} saturated runs left the tube"
+                            + (f" ({funnel} of them a stage's funnel)" if funnel else "")))
     elif claim == "C5":
         for e, r in ok.iterrows():
             if not _b(r["certificate_passed"]):
@@ -206,11 +254,29 @@ def worst_environments(table: pd.DataFrame, claim: str, method: str, *, k: int, 
     return [{"env": e, "why": why} for _, e, why in out[:k]]
 
 
+def _ended(status: str) -> str:
+    """How a run that did not complete ended, for a gallery caption."""
+    return {"completed": "", "tube_exit": ", left its tube", "funnel_exit": ", left a stage's funnel"}.get(
+        str(status), f", {status}")
+
+
 def _pct(doc: Mapping | None, fmt: str = "{:.0%}") -> str:
     if not doc or doc.get("value") is None:
         return "n/a"
     lo, hi = doc["ci95"]
     return f"{fmt.format(doc['value'])} [{fmt.format(lo)}, {fmt.format(hi)}]"
+
+
+def _reason(doc: Mapping, claim: str) -> list[str]:
+    """A line saying why ``claim`` is not evaluated on this population (none when it is)."""
+    why = (doc.get("not_evaluated") or {}).get(claim)
+    return [f"Not evaluated: {why}.", ""] if why else []
+
+
+def _corner_words(doc: Mapping) -> str:
+    """The number of constant corners, 2^m, in words for two and three inputs."""
+    n = 2 ** len(doc.get("inputs") or ("u1", "u2"))
+    return {4: "four", 8: "eight"}.get(n, str(n))
 
 
 def _tally(d: Mapping) -> str:
@@ -229,7 +295,7 @@ def report_markdown(doc: Mapping, *, name: str, seed: int, worst: Mapping[str, S
          "Method: docs/design.md section 11.", "",
          "## Feasibility", "", "| method | feasible | of |", "|---|---|---|"]
     L += [f"| {m} | {v} | {n} |" for m, v in doc["feasible"].items()]
-    L += ["", f"## C1: {CLAIMS['C1']}", "", "| method | holds | share [95 % CI] | highest peak / u_max | not evaluated |",
+    L += ["", f"## C1: {CLAIMS['C1']}", "", *_reason(doc, "C1"), "| method | holds | share [95 % CI] | highest peak / u_max | not evaluated |",
           "|---|---|---|---|---|"]
     for m, c in doc["C1"].items():
         L.append(f"| {m} | {c['holds']} of {c['of']} | {_pct(c)} | {c['peak_max']} | {_tally(c['not_evaluated'])} |")
@@ -238,11 +304,11 @@ def report_markdown(doc: Mapping, *, name: str, seed: int, worst: Mapping[str, S
     for m, bins in doc["C1_by_straight_overlap"].items():
         for b in bins:
             L.append(f"| {m} | {b['straight_overlap']} | {b['holds']} of {b['of']} | {b['peak_median']} |")
-    L += ["", f"## C2: {CLAIMS['C2']}", "", "| variant | holds | share [95 % CI] | median peak / u_max | undetermined (left tube first) | not evaluated |",
+    L += ["", f"## C2: {CLAIMS['C2']}", "", *_reason(doc, "C2"), "| variant | holds | share [95 % CI] | median peak / u_max | undetermined (left tube first) | not evaluated |",
           "|---|---|---|---|---|---|"]
     for d, c in doc["C2"].items():
         L.append(f"| {d} | {c['holds']} of {c['of']} | {_pct(c)} | {c['peak_median']} | {c['undetermined_tube_exit']} | {_tally(c['not_evaluated'])} |")
-    L += ["", f"## C3: {CLAIMS['C3']}", "",
+    L += ["", f"## C3: {CLAIMS['C3']}", "", *_reason(doc, "C3"),
           "| proposed vs baseline | compared | median reduction [95 % CI] | IQR | share >= 40 % total | share >= 30 % each input | share meeting both | share negative |",
           "|---|---|---|---|---|---|---|---|"]
     for key, c in doc["C3"].items():
@@ -252,15 +318,20 @@ def report_markdown(doc: Mapping, *, name: str, seed: int, worst: Mapping[str, S
         iqr = f"{c['iqr'][0]:.0%} to {c['iqr'][1]:.0%}"
         L.append(f"| {key} | {c['n']} of {c['environments']} | {_pct(c['median'])} | {iqr} | {_pct(c['share_total_ge_40'])} | "
                  f"{_pct(c['share_each_input_ge_30'])} | {_pct(c['share_claim'])} | {c['share_negative']:.0%} |")
-    L += ["", f"## C4: {CLAIMS['C4']}", "",
-          "Random: seeded piecewise-constant disturbances; worst case: the outward disturbance, the four constant "
-          "corners and the config's own (constant) disturbance.", "",
+    L += ["", f"## C4: {CLAIMS['C4']}", "", *_reason(doc, "C4"),
+          "Random: seeded piecewise-constant disturbances; worst case: the outward disturbance, the "
+          f"{_corner_words(doc)} constant corners and the config's own (constant) disturbance.", "",
           "| method | no exit in any run | no exit, random runs | no exit, worst cases | runs per tube | not evaluated |",
           "|---|---|---|---|---|---|"]
     for m, c in doc["C4"].items():
         L.append(f"| {m} | {c['holds']} of {c['of']}: {_pct(c)} | {_pct(c['random_only'])} | {_pct(c['worst_only'])} | "
                  f"{c['runs_per_tube'] + 1} | {_tally(c['not_evaluated'])} |")
-    L += ["", f"## C5: {CLAIMS['C5']}", "", "| variant | holds | share [95 % CI] | meets an obstacle between samples | not evaluated |",
+    funnels = [f"{m}: {c['funnel_exits']} disturbance runs and {c['saturated_funnel_exit']} runs under the config's "
+               "disturbance" for m, c in doc["C4"].items() if "funnel_exits" in c]
+    if funnels:
+        L += ["", "Exits include funnel exits (a stage's error left its funnel, so the run stopped: the guarantee's "
+              "premise failed), counted on their own: " + "; ".join(funnels) + "."]
+    L += ["", f"## C5: {CLAIMS['C5']}", "", *_reason(doc, "C5"), "| variant | holds | share [95 % CI] | meets an obstacle between samples | not evaluated |",
           "|---|---|---|---|---|"]
     for d, c in doc["C5"].items():
         L.append(f"| {d} | {c['holds']} of {c['of']} | {_pct(c)} | {c['obstacle_failures']} | {_tally(c['not_evaluated'])} |")

@@ -6,7 +6,8 @@
 * :func:`peak_histograms` -- ``max_i peak |u_i| / u_max,i`` of the unsaturated PPC per
   method (claims C1, C2), the limit at 1;
 * :func:`gallery` -- the environments that break a claim worst: obstacles, ``S``, ``T``,
-  the tubes' footprints, the trajectories (read back from the MCAP logs) and tube exits.
+  the tubes' footprints, the trajectories (read back from the MCAP logs) and tube (and,
+  for N >= 2, funnel) exits; a 3-D task in its three plane projections, as Fig. 1 draws it.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch, Polygon, Rectangle  # noqa: E402
 
-from .plotting import STYLE, _footprint_mask, _save  # noqa: E402
+from .plotting import STYLE, _footprint_mask, _obstacle_shadow, _project_box, _save  # noqa: E402
 
 __all__ = ["reduction_cdf", "peak_histograms", "gallery", "GALLERY_METHODS"]
 
@@ -94,7 +95,15 @@ def peak_histograms(table: pd.DataFrame, *, out_png, out_pdf, title: str) -> Non
         _save(fig, out_pdf=out_pdf, out_png=out_png)
 
 
-def _panel(ax, env_dir: Path, methods: Sequence[str], *, saturated: bool, title: str) -> None:
+#: The planes a gallery row shows, by the number of outputs: the plane itself, or the three
+#: projections of a 3-D task (obstacles as their shadows, as in Fig. 1).
+_PLANES = {2: ((0, 1),), 3: ((0, 1), (0, 2), (1, 2))}
+_EXIT_MARKERS = {"tube_exit": "x", "funnel_exit": "+"}
+
+
+def _panel(ax, env_dir: Path, methods: Sequence[str], *, saturated: bool, title: str,
+           plane: tuple[int, int] = (0, 1)) -> set[str]:
+    """One environment on the plane of output axes ``plane``; returns the kinds of exit drawn."""
     import yaml
 
     from .mcaplog import read_log
@@ -104,12 +113,18 @@ def _panel(ax, env_dir: Path, methods: Sequence[str], *, saturated: bool, title:
     cfg = yaml.safe_load((env_dir / "config.yaml").read_text())
     task = task_from_config(cfg)
     ws = task.workspace
+    lim = _project_box(ws, plane)
+    a, b = plane
+    exits: set[str] = set()
     for obs in task.obstacles:
-        ax.add_patch(Polygon(obs.vertices_2d(clip=ws), closed=True, facecolor="0.72", edgecolor="0.3", linewidth=0.6))
+        verts = _obstacle_shadow(obs, plane, ws)
+        if len(verts):
+            ax.add_patch(Polygon(verts, closed=True, facecolor="0.72", edgecolor="0.3", linewidth=0.6))
     for box, color in ((task.start, "#B8E186"), (task.target, "#FDD49E")):
-        ax.add_patch(Rectangle(box.lower, *(2 * box.half_width), facecolor=color, edgecolor="0.2", linewidth=0.6))
-    xs = np.arange(ws.lower[0], ws.upper[0] + 0.02, 0.02)
-    ys = np.arange(ws.lower[1], ws.upper[1] + 0.02, 0.02)
+        shadow = _project_box(box, plane)
+        ax.add_patch(Rectangle(shadow.lower, *(2 * shadow.half_width), facecolor=color, edgecolor="0.2", linewidth=0.6))
+    xs = np.arange(lim.lower[0], lim.upper[0] + 0.02, 0.02)
+    ys = np.arange(lim.lower[1], lim.upper[1] + 0.02, 0.02)
     for m in methods:
         tube_path = env_dir / "tubes" / f"{m}.json"
         if not tube_path.is_file():
@@ -117,7 +132,7 @@ def _panel(ax, env_dir: Path, methods: Sequence[str], *, saturated: bool, title:
                     fontsize=6.5, color=_color(m), va="top", bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8})
             continue
         tube = load_tube(tube_path)
-        mask = _footprint_mask(tube, xs, ys).astype(float)
+        mask = _footprint_mask(tube, xs, ys, plane).astype(float)
         ax.contourf(xs, ys, mask, levels=[0.5, 1.5], colors=[_color(m)], alpha=0.18)
         ax.contour(xs, ys, mask, levels=[0.5], colors=[_color(m)], linewidths=0.5)
         logs = [(env_dir / "logs" / f"{m}.mcap", "-")]
@@ -127,31 +142,54 @@ def _panel(ax, env_dir: Path, methods: Sequence[str], *, saturated: bool, title:
             if not path.is_file():
                 continue
             log, _ = read_log(path)
-            ax.plot(log.y[:, 0], log.y[:, 1], style, color=_color(m), linewidth=0.8)
-            if log.status == "tube_exit":
-                ax.plot(log.y[-1, 0], log.y[-1, 1], "x", color="red", markersize=5)
-    ax.set_xlim(ws.lower[0], ws.upper[0])
-    ax.set_ylim(ws.lower[1], ws.upper[1])
+            ax.plot(log.y[:, a], log.y[:, b], style, color=_color(m), linewidth=0.8)
+            if str(log.status) in _EXIT_MARKERS:
+                exits.add(str(log.status))
+                ax.plot(log.y[-1, a], log.y[-1, b], _EXIT_MARKERS[str(log.status)], color="red", markersize=5)
+    ax.set_xlim(lim.lower[0], lim.upper[0])
+    ax.set_ylim(lim.lower[1], lim.upper[1])
     ax.set_aspect("equal", adjustable="box")
     ax.set_title(title, fontsize=6.5)
     ax.tick_params(labelsize=6)
+    if task.m > 2:
+        ax.set_xlabel(rf"$y_{a + 1}$ (m)", fontsize=6.5, labelpad=1)
+        ax.set_ylabel(rf"$y_{b + 1}$ (m)", fontsize=6.5, labelpad=1)
+    return exits
+
+
+def _outputs(envs_dir, worst: Sequence[Mapping[str, str]]) -> int:
+    """The number of outputs of the gallery's environments (2 when it has none)."""
+    import yaml
+
+    if not worst:
+        return 2
+    cfg = yaml.safe_load((Path(envs_dir) / worst[0]["env"] / "config.yaml").read_text())
+    return len(cfg["task"]["y0"])
 
 
 def gallery(claim: str, worst: Sequence[Mapping[str, str]], *, envs_dir, out_png, out_pdf, description: str) -> None:
-    """Up to six environments that break ``claim`` worst (``worst``: dicts with ``env`` and ``why``)."""
+    """Up to six environments that break ``claim`` worst (``worst``: dicts with ``env`` and ``why``):
+    three per row for a planar task, one per row in its three plane projections for a 3-D one."""
     methods = GALLERY_METHODS[claim]
+    planes = _PLANES.get(_outputs(envs_dir, worst))
+    if planes is None:
+        raise ValueError(f"gallery: drawn for 2 or 3 outputs, the population has {_outputs(envs_dir, worst)}")
     n = max(1, len(worst))
     cols = 3
-    rows = int(np.ceil(n / cols))
+    rows = int(np.ceil(n / cols)) if len(planes) == 1 else n
     with matplotlib.rc_context(STYLE):
-        fig = Figure(figsize=(7.0, 2.5 * rows + 0.6), layout="constrained")
+        height = 2.5 * rows + 0.6 if len(planes) == 1 else 2.0 * rows + 0.7
+        fig = Figure(figsize=(7.0, height), layout="constrained")
         axes = fig.subplots(rows, cols, squeeze=False).ravel()
         if not worst:
             axes[0].text(0.5, 0.5, f"no environment breaks {claim}", ha="center", va="center", transform=axes[0].transAxes)
             axes[0].set_axis_off()
-        for ax, w in zip(axes, worst):
-            _panel(ax, Path(envs_dir) / w["env"], methods, saturated=claim == "C4", title=f"{w['env']}: {w['why']}")
-        for ax in axes[max(1, len(worst)):]:
+        exits: set[str] = set()
+        panels = [(w, plane) for w in worst for plane in planes]
+        for k, (ax, (w, plane)) in enumerate(zip(axes, panels)):
+            title = f"{w['env']}: {w['why']}" if k % len(planes) == 0 else f"{w['env']}"
+            exits |= _panel(ax, Path(envs_dir) / w["env"], methods, saturated=claim == "C4", title=title, plane=plane)
+        for ax in axes[max(1, len(panels)):]:
             ax.set_visible(False)
         handles = [Patch(facecolor=_color(m), alpha=0.35, edgecolor=_color(m)) for m in methods]
         labels = [f"{m} tube, unsaturated PPC" for m in methods]
@@ -160,6 +198,9 @@ def gallery(claim: str, worst: Sequence[Mapping[str, str]], *, envs_dir, out_png
             labels.append("saturated PPC, config's disturbance")
         handles.append(Line2D([], [], marker="x", color="red", linestyle="none"))
         labels.append("tube exit")
+        if "funnel_exit" in exits:
+            handles.append(Line2D([], [], marker="+", color="red", linestyle="none"))
+            labels.append("funnel exit")
         fig.legend(handles, labels, loc="outside lower center", ncols=len(handles), fontsize=7)
         fig.suptitle(f"{claim} broken worst: {description}", fontsize=9)
         _save(fig, out_pdf=out_pdf, out_png=out_png)

@@ -16,11 +16,17 @@ Per environment (:func:`run_environment`) and method of :data:`METHODS`:
 * for the proposed tubes, the saturated PPC of eq. ``control_scheme`` under the config's
   disturbance (logged) and under disturbances bounded by ``d_up`` (claim C4):
   :func:`stt.robustness.monte_carlo` with ``n_random`` seeded random disturbances per hold
-  time, the ``outward`` worst case and the four constant corners.
+  time, the ``outward`` worst case and the ``2^m`` constant corners.
 
-An infeasible synthesis or a Z3 timeout is a row with its status, never a failed job;
-a run that leaves its tube is a row with ``sim_status = tube_exit``. Rows hold no
-wall-clock time (equal configs give byte-identical CSVs); times go to the timings CSV.
+Any number of outputs ``m`` (one ``u<i>_peak``, ``u<i>_sum_sq`` column pair per input,
+:func:`row_columns`) and any order ``N`` of the system: peaks are judged against the
+actuator's limit (``u_bar_N`` of a cascade, whose ``controller.u_max`` is the virtual
+control's). An infeasible synthesis or a Z3 timeout is a row with its status, never a
+failed job; a run that leaves its tube is a row with ``sim_status = tube_exit``, one whose
+stage-``i >= 2`` error leaves its funnel (N >= 2) ``sim_status = funnel_exit``; disturbance
+runs that end either way count as exits, the funnel exits also in ``mc_funnel_exits`` (a
+column of N >= 2 populations only). Rows hold no wall-clock time (equal configs give
+byte-identical CSVs); times go to the timings CSV.
 """
 
 from __future__ import annotations
@@ -37,7 +43,7 @@ from .atomic import atomic_write_text, stacked_csv
 from .population import Environment, PopulationSpec, environment_yaml
 
 __all__ = ["METHODS", "PROPOSED_METHODS", "DAS_METHODS", "method_config", "run_environment", "run_batch",
-           "ROW_COLUMNS", "TIMING_COLUMNS", "write_csv", "env_files", "summarize"]
+           "ROW_COLUMNS", "row_columns", "TIMING_COLUMNS", "write_csv", "env_files", "summarize"]
 
 _AUTHORS = {"degree": 5, "eta_min": 0.42, "eta_max": 0.45, "obstacle_test": "diagonal", "time_basis": "seconds"}
 
@@ -53,10 +59,20 @@ METHODS: dict[str, tuple[str, dict]] = {
 PROPOSED_METHODS = tuple(m for m, (k, _) in METHODS.items() if k == "proposed")
 DAS_METHODS = tuple(m for m, (k, _) in METHODS.items() if k == "das")
 
-ROW_COLUMNS = ["env", "index", "seed", "n_obstacles", "straight_overlap_m", "t_c", "u_max", "method", "feasible",
-               "status", "certificate_passed", "certificate_failed", "u1_peak", "u2_peak", "u1_sum_sq", "u2_sum_sq",
-               "peak_over_u_max", "sim_status", "exit_t", "detour", "sat_status", "sat_peak_over_u_max", "mc_runs",
-               "mc_random_exits", "mc_worst_exits", "message"]
+
+
+def row_columns(m: int, order: int = 1) -> list[str]:
+    """The summary's columns for ``m`` inputs and a system of order ``order`` (N)."""
+    inputs = [f"u{i + 1}" for i in range(m)]
+    return (["env", "index", "seed", "n_obstacles", "straight_overlap_m", "t_c", "u_max", "method", "feasible",
+             "status", "certificate_passed", "certificate_failed"] + [f"{u}_peak" for u in inputs]
+            + [f"{u}_sum_sq" for u in inputs]
+            + ["peak_over_u_max", "sim_status", "exit_t", "detour", "sat_status", "sat_peak_over_u_max", "mc_runs",
+               "mc_random_exits", "mc_worst_exits"] + (["mc_funnel_exits"] if order > 1 else []) + ["message"])
+
+
+#: The columns of the paper's population (two inputs, first order).
+ROW_COLUMNS = row_columns(2)
 TIMING_COLUMNS = ["env", "method", "batch", "synthesis_s", "certify_s", "simulate_s", "robustness_s", "total_s"]
 FLOAT_FORMAT = "%.9g"
 
@@ -92,7 +108,8 @@ def _detour(tube) -> float:
 
 def _robustness(cfg: Mapping[str, Any], tube, spec: PopulationSpec, index: int) -> dict:
     """C4: the saturated PPC under ``n_random`` random disturbances per hold time (seeded by the
-    environment), the outward worst case and the four constant corners, all ``|d_i| <= d_up,i``."""
+    environment), the outward worst case and the ``2^m`` constant corners, all ``|d_i| <= d_up,i``.
+    An exit is a run that did not complete: it left the tube, or (N >= 2) a stage's funnel."""
     from .robustness import monte_carlo
     from .scenario import Scenario
 
@@ -100,10 +117,23 @@ def _robustness(cfg: Mapping[str, Any], tube, spec: PopulationSpec, index: int) 
     runs = monte_carlo(tube, scenario.controller_for(saturated=True), scenario.require("simulation"),
                        d_up=cfg["system"]["d_up"], n=spec.n_random, seed=1000 * index, hold_s=spec.hold_s,
                        outward=True, corners=True, system=scenario.require("system"))
-    exits = runs["status"] == "tube_exit"
+    exits = runs["status"] != "completed"
     random_kind = runs["kind"] == "random"
-    return {"mc_runs": int(len(runs)), "mc_random_exits": int((exits & random_kind).sum()),
-            "mc_worst_exits": int((exits & ~random_kind).sum())}
+    out = {"mc_runs": int(len(runs)), "mc_random_exits": int((exits & random_kind).sum()),
+           "mc_worst_exits": int((exits & ~random_kind).sum())}
+    if getattr(scenario.require("controller"), "order", 1) > 1:
+        out["mc_funnel_exits"] = int((runs["status"] == "funnel_exit").sum())
+    return out
+
+
+def _actuator(cfg: Mapping[str, Any]) -> tuple[list[float], int]:
+    """The actuator's limits (``u_bar_N`` of a cascade, ``controller.u_max`` of a first-order
+    model) and the order N of an environment's controller."""
+    from .overrides import subset
+    from .scenario import SIMULATION_KEYS, Scenario
+
+    controller = Scenario.from_config(subset(cfg, SIMULATION_KEYS)).require("controller")
+    return [float(u) for u in controller.u_max], getattr(controller, "order", 1)
 
 
 def _log_effort(log, m: int) -> dict:
@@ -123,7 +153,7 @@ def run_environment(env: Environment, spec: PopulationSpec, *, methods: Sequence
     atomic_write_text(env_dir / "config.yaml", environment_yaml(
         env, spec, method_overrides={m: {f"synthesis.{METHODS[m][0]}": METHODS[m][1]} for m in methods}))
     task = env.config["task"]
-    u_max = [float(u) for u in env.config["controller"]["u_max"]]
+    u_max, _ = _actuator(env.config)
     m = len(u_max)
     base = {"env": env.id, "index": env.index, "seed": f"{env.seed[0]}:{env.seed[1]}", "n_obstacles": len(task["obstacles"]),
             "straight_overlap_m": env.straight_overlap_m, "t_c": float(task["t_c"]),
@@ -157,7 +187,7 @@ def run_environment(env: Environment, spec: PopulationSpec, *, methods: Sequence
         peaks = [effort[f"u{i + 1}_peak"] for i in range(m)]
         row.update(feasible=True, status=str(stats.get("status", "")), certificate_passed=bool(cert.passed),
                    certificate_failed=";".join(cert.failed), sim_status=log.status,
-                   exit_t=log.events[0]["t"] if log.status == "tube_exit" else None)
+                   exit_t=log.events[0]["t"] if log.status != "completed" else None)
         row.update({f"u{i + 1}_peak": peaks[i] for i in range(m)})
         row.update({f"u{i + 1}_sum_sq": effort[f"u{i + 1}_sum_sq"] for i in range(m)})
         row["peak_over_u_max"] = None if None in peaks else max(p / u for p, u in zip(peaks, u_max))
@@ -186,11 +216,13 @@ def run_batch(envs: Sequence[Environment | Mapping], spec: PopulationSpec, *, me
     if not items:
         raise ValueError("run_batch: no environments")
     rows, timings = [], []
+    u_max, order = _actuator(items[0].config)
+    columns = row_columns(len(u_max), order)
     for env in items:
         r, t = run_environment(env, spec, methods=methods, env_dir=Path(envs_dir) / env.id)
         rows += r
         timings += [{**x, "batch": batch} for x in t]
-    table = pd.DataFrame(rows, columns=ROW_COLUMNS)
+    table = pd.DataFrame(rows, columns=columns)
     times = pd.DataFrame(timings, columns=TIMING_COLUMNS)
     if out_csv is not None:
         write_csv(table, out_csv)

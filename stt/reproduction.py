@@ -139,8 +139,8 @@ def _certificate_section(certificates: Mapping[str, Mapping]) -> list[str]:
 def _claimrobustness_section(variants: pd.DataFrame, summary: Mapping) -> list[str]:
     """How the reduction depends on the baseline tube Z3 happens to return."""
     red = summary["reduction_total"]
-    both = (variants["reduction_total"] >= REDUCTION_TOTAL_MIN) & (variants["reduction_u1"] >= REDUCTION_EACH_MIN) & (
-        variants["reduction_u2"] >= REDUCTION_EACH_MIN)
+    each = [c for c in variants.columns if c.startswith("reduction_u")]
+    both = (variants["reduction_total"] >= REDUCTION_TOTAL_MIN) & (variants[each] >= REDUCTION_EACH_MIN).all(axis=1)
     under = summary["proposed_under_das_over"]
     lines = ["## The claim's robustness: which baseline tube?", "",
              "Z3 returns *a* feasible tube, so the reduction depends on its pick. The baseline over degree x "
@@ -157,7 +157,7 @@ def _claimrobustness_section(variants: pd.DataFrame, summary: Mapping) -> list[s
              f"seed {summary['paper_variant']['seed']}): {_pct(summary['paper_variant']['reduction_total'])}.", "",
              "| degree | sample step (s) | median total reduction over seeds | min | max | baseline peak \\|u\\| (median) |",
              "|---:|---:|---:|---:|---:|---:|"]
-    variants = variants.assign(peak=variants[["das_u1_peak", "das_u2_peak"]].max(axis=1))
+    variants = variants.assign(peak=variants[[c for c in variants.columns if c.startswith("das_u") and c.endswith("_peak")]].max(axis=1))
     for (deg, dt), g in variants.groupby(["degree", "sample_dt"], sort=True):
         r = g["reduction_total"]
         lines.append(f"| {deg} | {dt:g} | {100 * r.median():.1f} % | {100 * r.min():.1f} % | {100 * r.max():.1f} % | "
@@ -177,13 +177,19 @@ def _num(v, fmt="{:.3f}") -> str:
     return text[1:] if text.startswith("-") and not any(c in "123456789" for c in text) else text
 
 
+def _corners(summary: pd.DataFrame) -> str:
+    """How many constant corners (2^m) the study ran, in words for the usual two and three outputs."""
+    m = sum(1 for c in summary.columns if c.startswith("margin_y"))
+    return {4: "four", 8: "eight"}.get(2 ** m, str(2 ** m))
+
+
 def robustness_section(summary: pd.DataFrame) -> list[str]:
     """The ``reproduction.md`` section (Markdown lines) from ``robustness.csv``."""
     lines = ["## Robustness: the feasibility condition under disturbance", "",
              "The proposed tube, synthesized with each alpha mode, tracked by the **saturated** PPC of "
              "eq. control_scheme under disturbances bounded by d_up: seeded random (piecewise constant, "
              "per hold time), the outward worst case (pushes away from the tube centre at every instant) "
-             "and the four constant corners (`results/<run>/robustness.csv`, per run in "
+             f"and the {_corners(summary)} constant corners (`results/<run>/robustness.csv`, per run in "
              "`robustness_runs.csv`). max|e| is over every RK4 step (an exit has |e| >= 1); "
              "the margins use the tube's true max|cdot| and min wdot.", "",
              "| variant | alpha mode | disturbance | runs | tube exits | worst max\\|e\\| | worst max\\|u\\|/u_max "
@@ -283,8 +289,7 @@ def skipped_notes(methods: Sequence[str], *, m: int = 2) -> list[str]:
     if m != 2:
         notes.append(f"The task has {m} outputs, the paper's has 2: the paper's published numbers (Table, "
                      "control points) are not compared cell by cell (this run's effort table is listed instead), "
-                     "the published tube is not replayed, and the robustness and claim-robustness studies "
-                     "(written for the paper's two inputs) are skipped.")
+                     "and the published (planar) tube is not replayed.")
     if "das" not in methods:
         notes.append("The Das et al. baseline is not built (`methods` has no `das`): the Table and Fig. 2 show the "
                      "proposed method only, and the claims that the baseline exceeds u_max and that the effort falls "

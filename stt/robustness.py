@@ -18,7 +18,8 @@ controller under
   each hold time ``h`` in :data:`HOLD_TIMES_S`;
 * ``outward``: the worst case that pushes every output away from the tube centre at
   every instant (every RK4 stage), with ``|d_i| = d_up,i``;
-* ``constant``: the four constant corners ``(+-d_up,1, +-d_up,2)``.
+* ``constant``: the ``2^m`` constant corners ``(+-d_up,1, ..., +-d_up,m)`` (four for the
+  paper's two outputs, eight for a 3-D task).
 
 Hold times (:func:`hold_times`: the config's ``control_period``, then
 :data:`HOLD_TIMES_S` = 0.1 and 1.0 s): the controller's ZOH period (a new value at
@@ -44,8 +45,9 @@ runs of a Monte Carlo (RK4 at ``dt``, zero-order hold at ``control_period``, exi
 after every RK4 step, outward disturbance evaluated at each stage), on the scenario's
 system model.
 
-Variants (:data:`VARIANTS`): besides the config's task, the same study on a *fast*
-task (``t_c = 4 s``) and on a *weak actuator* (``u_max = 0.6``), chosen before any
+Variants (:data:`VARIANTS`, :func:`study_variants` for ``m`` outputs): besides the config's
+task, the same study on a *fast* task (``t_c = 4 s``) and on a *weak actuator*
+(``u_max = 0.6`` on every axis), chosen before any
 result was seen: there the paper's ``alpha = 2`` admits centre speeds up to
 ``2 u_max - d_up`` that a controller saturated at ``u_max`` cannot follow. In both the
 conservative mode declares the task infeasible, so neither tests that mode; a sweep of
@@ -81,6 +83,7 @@ __all__ = [
     "HOLD_TIMES_S",
     "hold_times",
     "VARIANTS",
+    "study_variants",
     "monte_carlo",
     "tube_margins",
     "summarize",
@@ -89,13 +92,22 @@ __all__ = [
 
 HOLD_TIMES_S: tuple[float, ...] = (0.1, 1.0)
 
-# name -> {dotted config key: value}; "default" is the config as given.
-VARIANTS: dict[str, dict[str, Any]] = {
-    "default": {},
-    "fast t_c=4": {"task.t_c": 4.0},
-    "weak u_max=0.6": {"controller.u_max": [0.6, 0.6]},
-    "tight t_c=5.5": {"task.t_c": 5.5},
-}
+_WEAK_U_MAX = 0.6
+
+
+def study_variants(m: int) -> dict[str, dict[str, Any]]:
+    """The study's variants for a task with ``m`` outputs: name -> {dotted config key: value};
+    "default" is the config as given, the weak actuator has ``u_max = 0.6`` on every axis."""
+    return {
+        "default": {},
+        "fast t_c=4": {"task.t_c": 4.0},
+        f"weak u_max={_WEAK_U_MAX:g}": {"controller.u_max": [_WEAK_U_MAX] * m},
+        "tight t_c=5.5": {"task.t_c": 5.5},
+    }
+
+
+#: The variants of the paper's two-output task.
+VARIANTS: dict[str, dict[str, Any]] = study_variants(2)
 
 # --------------------------------------------------------------------------- Monte Carlo
 
@@ -124,7 +136,7 @@ def _disturbance_set(d_up, *, n: int, seed: int, holds, m: int, outward: bool, c
     if outward:
         runs.append((Disturbance("outward", bound=bound, m=m), "outward", None, None, ""))
     if corners:
-        for signs in itertools.product((1, -1), repeat=m):  # (+,+), (+,-), (-,+), (-,-) for m = 2
+        for signs in itertools.product((1, -1), repeat=m):  # 2^m: (+,+), (+,-), (-,+), (-,-) for m = 2
             value = tuple(s * b for s, b in zip(signs, bound))
             label = "".join("+" if s > 0 else "-" for s in signs)
             runs.append((Disturbance("constant", value_=value, m=m), "constant", None, None, label))
@@ -134,14 +146,14 @@ def _disturbance_set(d_up, *, n: int, seed: int, holds, m: int, outward: bool, c
 def monte_carlo(tube, controller: PPController, options: SimulationOptions, *, d_up, n: int, seed: int,
                 hold_s=None, outward: bool = True, corners: bool = True, system=None) -> pd.DataFrame:
     """``n`` seeded random disturbances per hold time (``seed + i``, ``|d_i| <= d_up,i``),
-    the ``outward`` worst case and the four constant corners, tracked by ``controller``.
+    the ``outward`` worst case and the ``2^m`` constant corners, tracked by ``controller``.
     ``hold_s``: one hold time or several (default :func:`hold_times`).
 
     Runs :func:`stt.simulator.simulate_batch` on ``system`` (default: the omnidirectional robot).
     One row per run: ``kind``, ``hold_s``, ``seed``, ``corner``, ``status``
     (``completed`` | ``tube_exit`` | ``funnel_exit``, the last for an N-th order cascade
     whose stage-``i >= 2`` error left its funnel), ``exit_t``, ``exit_output``, ``exit_e`` (missing
-    when completed), ``max_abs_e`` (every RK4 step, both axes), ``max_abs_e_y<i>`` and
+    when completed), ``max_abs_e`` (every RK4 step, every axis), ``max_abs_e_y<i>`` and
     ``u_ratio_u<i>`` = ``max |u_i| / u_max,i`` at the controller samples.
     """
     m = len(controller.u_max)
@@ -268,7 +280,7 @@ def run_study(scenario, *, alpha_modes: Sequence[str] | None = None,
     simulation (step, control period, initial state; its disturbance is replaced) and
     ``robustness`` (``n_monte_carlo``, ``seed``, ``alpha_modes``; keyword arguments win;
     ``hold_s`` only as an argument, default :func:`hold_times`). ``variants`` (``{name:
-    {dotted key: value}}``, :mod:`stt.overrides`) defaults to :data:`VARIANTS`.
+    {dotted key: value}}``, :mod:`stt.overrides`) defaults to :func:`study_variants` of the task's ``m``.
     For each variant and alpha mode: synthesize the proposed tube with that mode (through
     the method registry), run :func:`monte_carlo` with the saturated controller and
     ``d_up`` of ``system``.
@@ -280,7 +292,7 @@ def run_study(scenario, *, alpha_modes: Sequence[str] | None = None,
 
     settings = _robustness_settings(scenario.config)
     alpha_modes = tuple(alpha_modes if alpha_modes is not None else settings["alpha_modes"])
-    variants = dict(VARIANTS if variants is None else variants)
+    variants = dict(study_variants(scenario.task.m) if variants is None else variants)
     n = settings["n"] if n is None else n
     seed = settings["seed"] if seed is None else seed
     proposed = methods.get("proposed")

@@ -15,12 +15,19 @@ from ..config import ConfigError
 from ..effort import effort_of, peaks
 from ..overrides import _is_number
 
-__all__ = ["CLAIM_COLUMNS", "check_claim_robustness", "claim_robustness", "claim_robustness_summary"]
+__all__ = ["CLAIM_COLUMNS", "claim_columns", "check_claim_robustness", "claim_robustness", "claim_robustness_summary"]
 
 
-CLAIM_COLUMNS = ["degree", "sample_dt", "seed", "feasible", "status", "certificate_passed", "das_status",
-                 "das_u1_peak", "das_u2_peak", "das_u1_sum_sq", "das_u2_sum_sq", "reduction_total",
-                 "reduction_u1", "reduction_u2", "proposed_under_das_over", "message"]
+def claim_columns(m: int) -> list[str]:
+    """The table's columns for a task with ``m`` inputs (per input: peak, sum of squares, reduction)."""
+    inputs = [f"u{i + 1}" for i in range(m)]
+    return (["degree", "sample_dt", "seed", "feasible", "status", "certificate_passed", "das_status"]
+            + [f"das_{u}_peak" for u in inputs] + [f"das_{u}_sum_sq" for u in inputs] + ["reduction_total"]
+            + [f"reduction_{u}" for u in inputs] + ["proposed_under_das_over", "message"])
+
+
+#: The columns for the paper's two inputs.
+CLAIM_COLUMNS = claim_columns(2)
 
 
 def check_claim_robustness(config: Mapping[str, Any]) -> None:
@@ -64,9 +71,8 @@ def claim_robustness(scenario, proposed_log, *, degrees: Sequence[int], sample_d
     from ..scenario import Scenario
 
     m = scenario.task.m
-    if m != 2:
-        raise ValueError(f"claim_robustness: the table has columns for two inputs, the task has {m} outputs")
-    u_max = list(scenario.require("u_max"))
+    # The limit the unsaturated log is judged against: the actuator's (u_bar_N of a cascade).
+    u_max = list(scenario.require("controller").u_max)
     proposed = _proposed_effort(proposed_log)
     p_peaks = [proposed[f"u{i + 1}_peak"] for i in range(m)]
     p_sq = [proposed[f"u{i + 1}_sum_sq"] for i in range(m)]
@@ -101,7 +107,7 @@ def claim_robustness(scenario, proposed_log, *, degrees: Sequence[int], sample_d
         else:
             row["message"] = f"das run left its tube at t = {log.events[0]['t']:g} s before exceeding u_max"
         rows.append(row)
-    table = pd.DataFrame(rows, columns=CLAIM_COLUMNS)
+    table = pd.DataFrame(rows, columns=claim_columns(m))
     proposed_doc = {"u_max": u_max, "status": proposed["status"], "under_u_max": proposed_under,
                     **{f"u{i + 1}_peak": p_peaks[i] for i in range(m)}, **{f"u{i + 1}_sum_sq": p_sq[i] for i in range(m)}}
     return table, proposed_doc

@@ -18,6 +18,10 @@ FIGURES = "paper_figures" if RUN == "paper" else f"paper_figures/{RUN}"
 METHODS = list(config["methods"])
 # The paper's published tube is planar: its replay runs only for a task with two outputs.
 PLANAR = len(config["task"]["y0"]) == 2
+# The actuator's limits, which the logged inputs are judged against: controller.u_max for a
+# first-order model, the last stage's for a cascade, whose controller.u_max is the virtual
+# control's (docs/design.md section 13).
+ACTUATOR_U_MAX = (config["controller"].get("stages") or [config["controller"]])[-1]["u_max"]
 
 
 wildcard_constraints:
@@ -67,10 +71,10 @@ def paper_artifacts():
 
 
 def robustness_artifacts():
-    """The robustness study synthesizes and tracks proposed tubes: empty when `methods`
-    has no `proposed`, or for a task that is not planar (its variants are written for the
-    paper's two outputs); reproduction.md says it was skipped."""
-    if "proposed" not in METHODS or not PLANAR:
+    """The robustness study synthesizes and tracks proposed tubes (any number of outputs:
+    2^m constant corners): empty when `methods` has no `proposed`; reproduction.md says it
+    was skipped."""
+    if "proposed" not in METHODS:
         return []
     return [f"{RESULTS}/robustness.csv", f"{RESULTS}/robustness_runs.csv"]
 
@@ -78,8 +82,8 @@ def robustness_artifacts():
 def claim_robustness_artifacts():
     """The claim-robustness study of the paper run (workflow/rules/sweep.smk): it needs the
     proposed method's log, so it is empty when `methods` has no `proposed`; its table has
-    columns for the paper's two inputs, so it is empty for a task that is not planar."""
-    if "proposed" not in METHODS or not PLANAR:
+    columns for every input of the task."""
+    if "proposed" not in METHODS:
         return []
     return [f"{RESULTS}/claim_robustness.csv", f"{RESULTS}/claim_robustness_summary.json"]
 

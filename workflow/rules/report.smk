@@ -40,7 +40,7 @@ rule figures:
     params:
         methods=METHODS,
         log_labels=list(all_logs()),
-        u_max=config["controller"]["u_max"],
+        u_max=ACTUATOR_U_MAX,
         task=sections("task"),
     conda:
         "../envs/stt.yaml"
@@ -92,7 +92,7 @@ rule reproduction_report:
         ),
     params:
         methods=METHODS,
-        u_max=config["controller"]["u_max"],
+        u_max=ACTUATOR_U_MAX,
         label=f"run `{RUN}`",
         simulation=sections("simulation")["simulation"],
     conda:
