@@ -2,9 +2,10 @@
 the workflow end to end, as a user would: ``snakemake -j2 --configfile
 config/scenarios/aerial_3d.yaml`` in a temporary copy of the repository.
 
-No override shrinks it: the robustness and claim-robustness studies (written for the
-paper's two inputs) are not built for a task with three outputs, so what runs is the two
-syntheses, their certificates, the three simulations and the report.
+No override shrinks it: the two syntheses, their certificates, the three simulations, the
+robustness study (2^3 = 8 constant corners) and the claim-robustness study (a column per
+input; the scenario's own grid) and the report. Only the published tube's replay, which is
+planar, is not built.
 """
 
 from __future__ import annotations
@@ -40,9 +41,23 @@ def test_3d_scenario_builds_its_artifacts(aerial_run):
         assert (results / name).stat().st_size > 0, name
     for name in ("fig1.png", "fig1.pdf", "fig2.png", "fig2.pdf", "table.tex", "reproduction.md"):
         assert (figures / name).stat().st_size > 0, name
-    # Not for a task with three outputs: the published tube's replay and the two studies.
-    for name in ("replay.csv", "robustness.csv", "claim_robustness.csv"):
-        assert not (results / name).exists(), name
+    # Not for a task with three outputs: the published (planar) tube's replay.
+    assert not (results / "replay.csv").exists()
+
+
+def test_3d_robustness_rows_cover_every_axis_and_corner(aerial_run):
+    results = aerial_run / "results" / RUN
+    summary = pd.read_csv(results / "robustness.csv")
+    runs = pd.read_csv(results / "robustness_runs.csv")
+    assert {"margin_y3", "cdot_max_y3", "u_max_u3"} <= set(summary.columns)
+    default = runs[(runs["variant"] == "default") & (runs["alpha_mode"] == "paper")]
+    corners = default[default["kind"] == "constant"]
+    assert len(corners) == 8 and corners["corner"].nunique() == 8 and corners["corner"].str.len().eq(3).all()
+    assert {"max_abs_e_y3", "u_ratio_u3"} <= set(runs.columns)
+    assert set(summary["variant"]) == {"default", "fast t_c=4", "weak u_max=0.6", "tight t_c=5.5"}
+    claim = pd.read_csv(results / "claim_robustness.csv")
+    assert {"das_u3_peak", "das_u3_sum_sq", "reduction_u3"} <= set(claim.columns)
+    assert len(claim) == 3 * 2 * 5  # the scenario's grid: degrees x sample steps x seeds
 
 
 def test_3d_figures_have_a_panel_per_axis(aerial_run):
@@ -62,9 +77,13 @@ def test_3d_table_has_one_block_per_input_matching_the_effort_table(aerial_run):
             assert table[(rec.input, row, rec.method)] == pytest.approx(getattr(rec, row), abs=5e-4)
 
 
-def test_3d_reproduction_report_says_what_it_skipped(aerial_run):
+def test_3d_reproduction_report_says_what_it_skipped_and_reports_the_studies(aerial_run):
     report = (aerial_run / "paper_figures" / RUN / "reproduction.md").read_text()
     assert "## Not built in this run" in report and "The task has 3 outputs" in report
+    assert "skipped" not in report
+    assert "## Robustness: the feasibility condition under disturbance" in report and "eight constant corners" in report
+    assert "## The claim's robustness: which baseline tube?" in report
+    assert "saturated PPC, proposed tube (alpha mode paper)" in report
     assert "## Control effort, per input" in report and "| u3 | sum u^2 |" in report
     assert "The paper's Table, cell by cell" not in report
     assert "proposed: required \\|u\\| <= u_max on every axis" in report

@@ -62,3 +62,12 @@ simulation:
   disturbance:
     model: constant
     value: [-0.1, 0.05, -0.1]
+
+# The Das et al. baseline over degree x sample step x Z3 seed against this run's proposed log
+# (results/aerial-3d/claim_robustness.csv). The paper run's grid less its 0.25 s step: in 3-D
+# a degree-5 solve at 0.25 s takes about 30 s (the whole 0.25 s column about 4 minutes, 80 %
+# of the grid's Z3 time), at 0.4 s about 4 s.
+claim_robustness:
+  degrees: [3, 4, 5]
+  sample_dts: [0.4, 0.5]
+  seeds: [0, 1, 2, 3, 4]
