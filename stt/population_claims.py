@@ -241,8 +241,9 @@ def worst_environments(table: pd.DataFrame, claim: str, method: str, *, k: int, 
             ex = int(r["mc_random_exits"]) + int(r["mc_worst_exits"]) + (r["sat_status"] != "completed")
             if ex:
                 funnel = int(r["mc_funnel_exits"]) + (r["sat_status"] == "funnel_exit") if "mc_funnel_exits" in r else 0
-                out.append((-ex, e, f"{ex} of {int(r['mc_runs']) + 1} saturated runs left the tube"
-                            + (f" ({funnel} of them a stage's funnel)" if funnel else "")))
+                runs = f"{ex} of {int(r['mc_runs']) + 1} saturated runs"
+                out.append((-ex, e, f"{runs} left the tube" if not funnel else
+                            f"{runs} ended early ({ex - funnel} left the tube, {funnel} a stage's funnel)"))
     elif claim == "C5":
         for e, r in ok.iterrows():
             if not _b(r["certificate_passed"]):
@@ -271,6 +272,13 @@ def _reason(doc: Mapping, claim: str) -> list[str]:
     """A line saying why ``claim`` is not evaluated on this population (none when it is)."""
     why = (doc.get("not_evaluated") or {}).get(claim)
     return [f"Not evaluated: {why}.", ""] if why else []
+
+
+def _evaluated(doc: Mapping, key: str) -> int:
+    """In how many environments the claim of a ``worst`` entry (``"C1 proposed"``, ``"C3 p vs d"``) was evaluated."""
+    claim, method = key.split(" ", 1)
+    entry = doc.get(claim, {}).get(method) or {}
+    return int(entry.get("n" if claim == "C3" else "of", 0))
 
 
 def _corner_words(doc: Mapping) -> str:
@@ -339,7 +347,11 @@ def report_markdown(doc: Mapping, *, name: str, seed: int, worst: Mapping[str, S
           + ", ".join(f"{m} {c['holds']} of {c['of']}" for m, c in doc["proposed_certified"].items()) + ".", "",
           "## Worst cases (rerun with the environment's config)", ""]
     for key, items in worst.items():
-        L.append(f"- **{key}**: " + ("; ".join(f"`{w['env']}` ({w['why']})" for w in items) if items else "no environment breaks it"))
+        if items:
+            L.append(f"- **{key}**: " + "; ".join(f"`{w['env']}` ({w['why']})" for w in items))
+        else:
+            L.append(f"- **{key}**: " + ("no environment breaks it" if _evaluated(doc, key) else
+                                         "not evaluated in any environment (its tally above says why)"))
     L += ["", "## Figures", ""] + [f"- `{f}`" for f in figures] + [""]
     return "\n".join(L)
 

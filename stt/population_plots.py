@@ -85,6 +85,9 @@ def peak_histograms(table: pd.DataFrame, *, out_png, out_pdf, title: str) -> Non
             v = feas.loc[feas["method"] == m, "peak_over_u_max"].astype(float).dropna()
             n_all = int((table["method"] == m).sum())
             ax.hist(v, bins=bins, color=_color(m), alpha=0.85)
+            if v.empty:  # every synthesis infeasible: say so rather than draw an empty axis
+                ax.text(0.5, 0.5, "no feasible tube", ha="center", va="center", transform=ax.transAxes, fontsize=8)
+                ax.set_yticks([])
             ax.axvline(1.0, color="red", linewidth=0.9)
             over = int((v > 1.0).sum())
             ax.set_title(f"{m}\n{over} of {len(v)} above u_max, {n_all - len(v)} infeasible", fontsize=7.5)

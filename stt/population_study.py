@@ -60,7 +60,6 @@ PROPOSED_METHODS = tuple(m for m, (k, _) in METHODS.items() if k == "proposed")
 DAS_METHODS = tuple(m for m, (k, _) in METHODS.items() if k == "das")
 
 
-
 def row_columns(m: int, order: int = 1) -> list[str]:
     """The summary's columns for ``m`` inputs and a system of order ``order`` (N)."""
     inputs = [f"u{i + 1}" for i in range(m)]

@@ -9,9 +9,11 @@
 # scenario's room, S, T, t_c, K, u_max and disturbance; only its obstacles are drawn.
 population:
   name: aerial_3d
-  size: 40
+  # About 17 s per environment on one core (each of the two proposed syntheses 2-10 s in 3-D),
+  # so 24 environments in 4 jobs of 6 take about 4 minutes with -j2.
+  size: 24
   seed: 3
-  batch_size: 10
+  batch_size: 6
   methods: [proposed, proposed-conservative, das, das-authors-0.6]
   obstacles:
     # Boxes in the room, 0.4-1.2 m on each side (x, y and z), centred between S and T and up
