@@ -183,14 +183,22 @@ def gallery(claim: str, worst: Sequence[Mapping[str, str]], *, envs_dir, out_png
     with matplotlib.rc_context(STYLE):
         height = 2.5 * rows + 0.6 if len(planes) == 1 else 2.0 * rows + 0.7
         fig = Figure(figsize=(7.0, height), layout="constrained")
-        axes = fig.subplots(rows, cols, squeeze=False).ravel()
+        if len(planes) == 1:
+            axes = fig.subplots(rows, cols, squeeze=False).ravel()
+            titles = [f"{w['env']}: {w['why']}" for w in worst]
+        else:  # one row per environment, its caption above the row's three projections
+            rows_ = fig.subfigures(rows, 1, squeeze=False).ravel()
+            axes = np.concatenate([sub.subplots(1, cols, squeeze=False).ravel() for sub in rows_])
+            for sub, w in zip(rows_, worst):
+                sub.suptitle(f"{w['env']}: {w['why']}", fontsize=7)
+            titles = [f"y{a + 1}-y{b + 1}" for _ in worst for a, b in planes]
         if not worst:
             axes[0].text(0.5, 0.5, f"no environment breaks {claim}", ha="center", va="center", transform=axes[0].transAxes)
             axes[0].set_axis_off()
         exits: set[str] = set()
         panels = [(w, plane) for w in worst for plane in planes]
-        for k, (ax, (w, plane)) in enumerate(zip(axes, panels)):
-            title = f"{w['env']}: {w['why']}" if k % len(planes) == 0 else f"{w['env']}"
+        for ax, (w, plane), title in zip(axes, panels, titles if len(planes) > 1 else
+                                         [t for t in titles for _ in planes]):
             exits |= _panel(ax, Path(envs_dir) / w["env"], methods, saturated=claim == "C4", title=title, plane=plane)
         for ax in axes[max(1, len(panels)):]:
             ax.set_visible(False)
