@@ -241,9 +241,9 @@ def worst_environments(table: pd.DataFrame, claim: str, method: str, *, k: int, 
             ex = int(r["mc_random_exits"]) + int(r["mc_worst_exits"]) + (r["sat_status"] != "completed")
             if ex:
                 funnel = int(r["mc_funnel_exits"]) + (r["sat_status"] == "funnel_exit") if "mc_funnel_exits" in r else 0
-                runs = f"{ex} of {int(r['mc_runs']) + 1} saturated runs"
-                out.append((-ex, e, f"{runs} left the tube" if not funnel else
-                            f"{runs} ended early ({ex - funnel} left the tube, {funnel} a stage's funnel)"))
+                n = int(r["mc_runs"]) + 1
+                out.append((-ex, e, f"{ex} of {n} saturated runs left the tube" if not funnel else
+                            f"{ex} of {n} runs exit ({ex - funnel} tube, {funnel} funnel)"))
     elif claim == "C5":
         for e, r in ok.iterrows():
             if not _b(r["certificate_passed"]):

@@ -106,7 +106,7 @@ def test_claims_over_three_inputs_and_funnel_exits_count_every_environment():
     assert c3["median_u3"] == pytest.approx(0.75) and c3["share_each_input_ge_30"]["value"] == 0.0
     why = worst_environments(table, "C3", "proposed", k=3)[0]["why"]
     assert why == "reduction 50% (u1 0%, u2 0%, u3 75%)"
-    assert "funnel" in worst_environments(table, "C4", "proposed", k=3)[0]["why"]
+    assert worst_environments(table, "C4", "proposed", k=3)[0]["why"] == "1 of 11 runs exit (0 tube, 1 funnel)"
 
 
 def test_claims_without_a_baseline_are_reported_not_evaluated_with_the_reason():
