@@ -155,10 +155,29 @@ def _q(value: Fraction, ctx: z3.Context) -> z3.RatNumRef:
     return ref
 
 
+def _mk(kind, args: list[z3.ArithRef]) -> z3.ArithRef:
+    """``Z3_mk_add`` / ``Z3_mk_mul`` of ``args`` through the C API: the term ``z3.Sum`` and
+    ``*`` build (Z3 shares equal terms, so it is the same term), without the Python layer's
+    coercions, which cost five times the construction itself."""
+    ctx = args[0].ctx
+    array = (z3.Ast * len(args))()
+    for i, a in enumerate(args):
+        array[i] = a.as_ast()
+    return z3.ArithRef(kind(ctx.ref(), len(args), array), ctx)
+
+
+def _sum(terms: list[z3.ArithRef]) -> z3.ArithRef:
+    return _mk(z3.z3core.Z3_mk_add, terms)
+
+
+def _times(q: z3.RatNumRef, a: z3.ArithRef) -> z3.ArithRef:
+    return _mk(z3.z3core.Z3_mk_mul, [q, a])
+
+
 def _poly_at(coeffs: list[z3.ArithRef], tau: Fraction) -> z3.ArithRef:
     """``sum_j a_j tau^j`` with exact rational powers: linear in the ``a_j``."""
-    terms = [a if j == 0 else _q(tau**j, a.ctx) * a for j, a in enumerate(coeffs)]
-    return z3.Sum(terms)
+    terms = [a if j == 0 else _times(_q(tau**j, a.ctx), a) for j, a in enumerate(coeffs)]
+    return _sum(terms)
 
 
 def _box_inside(lower: list, upper: list, box: Box) -> list[z3.BoolRef]:
@@ -174,8 +193,8 @@ def _box_outside(lower: list, upper: list, obstacle: Polytope) -> z3.BoolRef:
     ctx = lower[0].ctx
     faces = []
     for row, b_j in zip(obstacle.A, obstacle.b, strict=True):
-        terms = [_q(_exact(a), ctx) * (lo if a > 0 else hi) for a, lo, hi in zip(row, lower, upper, strict=True) if a != 0]
-        faces.append(z3.Sum(terms) > _q(_exact(b_j), ctx))
+        terms = [_times(_q(_exact(a), ctx), lo if a > 0 else hi) for a, lo, hi in zip(row, lower, upper, strict=True) if a != 0]
+        faces.append(_sum(terms) > _q(_exact(b_j), ctx))
     return z3.Or(faces)
 
 
@@ -186,8 +205,8 @@ def _diagonal_outside(lower: list, upper: list, obstacle: Polytope) -> z3.BoolRe
     def outside(point):
         faces = []
         for row, b_j in zip(obstacle.A, obstacle.b, strict=True):
-            terms = [_q(_exact(a), ctx) * p for a, p in zip(row, point, strict=True) if a != 0]
-            faces.append(z3.Sum(terms) > _q(_exact(b_j), ctx))
+            terms = [_times(_q(_exact(a), ctx), p) for a, p in zip(row, point, strict=True) if a != 0]
+            faces.append(_sum(terms) > _q(_exact(b_j), ctx))
         return z3.Or(faces)
 
     return z3.And(outside(lower), outside(upper))

@@ -205,9 +205,12 @@ def _messages(log: SimulationLog, task: Task) -> list[tuple[int, str, bytes]]:
 
     out: list[tuple[int, str, bytes]] = [(0, SCENE_TOPIC, _dumps(foxglove.static_scene(task), SCENE_TOPIC).encode())]
     for topic, fields in series.items():
+        # The bytes json.dumps gives these {key: [floats]} records (floats as repr), written
+        # directly: the values were checked finite above, and the encoder's generality costs.
         columns = {key: np.asarray(values, dtype=float).tolist() for key, values in fields.items()}
         for k, ns in enumerate(times):
-            out.append((ns, topic, _dumps({key: rows[k] for key, rows in columns.items()}, topic).encode()))
+            body = ",".join(f'"{key}":[{",".join(map(float.__repr__, rows[k]))}]' for key, rows in columns.items())
+            out.append((ns, topic, ("{" + body + "}").encode()))
     for k, ns in enumerate(times):
         out.append((ns, POSE_TOPIC, _dumps(foxglove.robot_pose(ns, log.x[k] if m == 2 else log.y[k], m=m), POSE_TOPIC).encode()))
         out.append((ns, SCENE_TOPIC, _dumps(foxglove.tube_scene(ns, log.c[k], log.w[k]), SCENE_TOPIC).encode()))
