@@ -62,7 +62,11 @@ def reduction_cdf(reductions: Mapping[str, Mapping[str, Sequence[float]]], *, ou
             ax.text(50, 0.02, " paper: ~50 %", fontsize=7, color="0.3")
             ax.set_xlabel("effort reduction, total sum of $u^2$ (%)")
             ax.set_title(mode, fontsize=9)
-            ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), ncols=2, fontsize=7)
+            if any(len(v) for v in reductions[mode].values()):
+                ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), ncols=2, fontsize=7)
+            else:  # no environment compared (every tube infeasible or left): say so
+                ax.text(0.5, 0.5, "no environment compared", ha="center", va="center", transform=ax.transAxes,
+                        fontsize=8)
             ax.set_ylim(0, 1.02)
         axes[0].set_ylabel("share of environments")
         fig.suptitle(title, fontsize=9)
