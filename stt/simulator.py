@@ -325,10 +325,11 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
             D = T_a[np.arange(ids.size)[:, None], idx[:, i0: i0 + 2 * sub + 1][pat_a]]
             held = system.held_rate(x, u)
             if held is not None and out_rows.size:
-                D = outward_period(x, held, D, i0)
-                if D is None:  # an outward sign changes within the period: step by step
+                filled = outward_period(x, held, D, i0)
+                if filled is None:  # an outward sign changes within the period: step by step
                     held = None
-                    D = T_a[np.arange(ids.size)[:, None], idx[:, i0: i0 + 2 * sub + 1][pat_a]]
+                else:
+                    D = filled
             if held is not None:
                 x = held_period(x, held, D, i0)
                 if ids.size == 0:

@@ -378,8 +378,9 @@ class ProposedSynthesizer:
         t0 = time.perf_counter()
         lbx, ubx = np.full(self._nvar, -np.inf), np.full(self._nvar, np.inf)
         for key, box, col in (("start", task.start, 0), ("target", task.target, n - 1)):
+            center = decimal_center(box)
             for i in snap[key]:
-                lbx[i + m * col] = ubx[i + m * col] = decimal_center(box)[i]
+                lbx[i + m * col] = ubx[i + m * col] = center[i]
                 lbx[m * n + i + m * col] = ubx[m * n + i + m * col] = options.w_min
         for sl, lo in zip(self._z_slices, _epigraph_floor(task)):
             lbx[sl] = np.tile(lo, self.n_pieces)
@@ -392,9 +393,10 @@ class ProposedSynthesizer:
         W = xs[m * n: 2 * m * n].reshape((m, n), order="F")
         # Polish the end points the task pins exactly (module docstring).
         for key, box, col in (("start", task.start, 0), ("target", task.target, n - 1)):
+            center = decimal_center(box)
             for i in snap[key]:
                 W[i, col] = options.w_min
-                C[i, col] = decimal_center(box)[i]
+                C[i, col] = center[i]
         xs[: m * n], xs[m * n: 2 * m * n] = C.ravel(order="F"), W.ravel(order="F")
         xs = sg.polish(self._polish_lift(task, xs, C, W, mats), W, task.t_c, self.stages)
         g = np.asarray(self._g_fun(xs, p_val)).ravel()
