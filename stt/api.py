@@ -107,11 +107,31 @@ def certify(scenario: Scenario, tube, *, method: str | None = None, out=None):
     bounds = scenario.require("bounds")
     stages = None if scenario.stage_limits is None else (scenario.controller_for(saturated=True), scenario.stage_limits,
                                                           block["alpha_mode"])
+    mode = block["alpha_mode"]
+    sound = _sound_inputs(scenario) if mode == "sound" else None
+    alpha = bounds.alpha(mode).tolist() if sound is None else [0.0] * scenario.task.m
     cert = certify_tube(record.tube, scenario.task, w_min=float(block["w_min"]), u_max=list(scenario.require("u_max")),
-                        alpha=bounds.alpha(block["alpha_mode"]).tolist(), beta=bounds.beta().tolist(), stages=stages)
+                        alpha=alpha, beta=bounds.beta().tolist(), stages=stages, sound=sound)
     if out is not None:
         save_certificate(cert, out)
     return cert
+
+
+def _sound_inputs(scenario: Scenario) -> dict:
+    """What the certificate's own check of the sound actuator reading reads: the saturated
+    law's gains, ``e_bar``, the control period and the input-gain bounds."""
+    from .actuator import DEFAULT_E_BAR
+    from .task import as_axis_vector
+
+    ctrl, sim, bounds = scenario.config.get("controller") or {}, scenario.config.get("simulation") or {}, scenario.bounds
+    if "K" not in ctrl or "control_period" not in sim:
+        raise ValueError("a tube of alpha_mode sound is certified against controller.K and simulation.control_period, "
+                         "absent from this config")
+    m = scenario.task.m
+    return {"K": list(as_axis_vector(ctrl["K"], "controller.K", m)),
+            "e_bar": list(as_axis_vector(ctrl.get("e_bar", DEFAULT_E_BAR), "controller.e_bar", m)),
+            "hold_s": float(sim["control_period"]), "g_low": list(bounds.g_low), "g_up": list(bounds.g_up),
+            "g_off": list(bounds.g_off)}
 
 
 def _check_tube_for_task(tube, task, *, source) -> None:

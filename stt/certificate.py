@@ -27,7 +27,14 @@ condition              what is proved (paper equation)
 ``actuator``           ``max_t |cdot_i| - min_t wdot_i <= alpha_i u_max_i - beta_i`` per axis with the
                        TRUE sup and inf (eq. ``stt_opt_actuator_constraints`` read through eq.
                        ``stt_derived_actuator_constr``); informational: the pointwise
-                       ``max_t (|cdot_i(t)| - wdot_i(t))``, which is never larger
+                       ``max_t (|cdot_i(t)| - wdot_i(t))``, which is never larger.  In the paper's
+                       and the conservative reading a bound that holds is ``met (not
+                       sufficient)``, never ``proved``: neither keeps the saturated PPC in its
+                       tube.  With ``sound`` the row is the sufficient one,
+                       ``max_t |cdot_i| - e_bar_i min(min_t wdot_i, 0) <= rhs_i`` (docs/design.md
+                       section 15, right-hand side recomputed here), and ``proved`` means proved
+``start_level``        ``sound`` only: ``|y_i(0) - c_i(0)| <= e_bar_i w_i(0)``, the premise that the
+                       error starts inside the invariant level
 ``stage:<i>``          N >= 2 only: stage ``i``'s condition (eq. ``control_authority_stagei``) with
                        the certified bounds on ``sup |cdot|``, ``sup |wdot|``, ``inf wdot`` and
                        ``inf w`` (:mod:`stt.certificate_stages`)
@@ -117,6 +124,9 @@ __all__ = [
 CERTIFICATE_FORMAT = "stt-certificate/1"
 
 PROVED = "proved"
+#: A condition that holds but is not sufficient for what it is meant to guarantee (the
+#: paper's and the conservative actuator readings: docs/design.md section 15).
+MET = "met (not sufficient)"
 VIOLATED = "violated"
 UNDECIDED = "undecided"
 INFORMATIONAL = "informational"
@@ -162,6 +172,16 @@ class Certificate:
     max_depth: int
 
     @property
+    def proved(self) -> bool:
+        """Every condition proved: passed, and none only met by a reading that is not sufficient."""
+        return self.passed and not self.not_sufficient
+
+    @property
+    def not_sufficient(self) -> tuple[str, ...]:
+        """Conditions that hold in a reading that is not sufficient (status :data:`MET`)."""
+        return tuple(name for name, c in self.conditions.items() if c.detail == MET)
+
+    @property
     def failed(self) -> tuple[str, ...]:
         """Names of the conditions that did not pass (violated or undecided)."""
         return tuple(name for name, c in self.conditions.items() if not c.passed)
@@ -171,6 +191,8 @@ class Certificate:
             "format": CERTIFICATE_FORMAT,
             "passed": self.passed,
             "failed": list(self.failed),
+            "proved": self.proved,
+            "not_sufficient": list(self.not_sufficient),
             "tube_kind": self.tube_kind,
             "tolerance": self.tolerance,
             "feasibility_tol": self.feasibility_tol,
@@ -284,6 +306,18 @@ def _start_point(c0, w0, y0) -> ConditionResult:
     })
 
 
+def _start_level(c0, w0, y0, e_bar) -> ConditionResult:
+    """The sound reading's premise ``|y_i(0) - c_i(0)| <= e_bar_i w_i(0)``."""
+    margins = e_bar * w0 - np.abs(y0 - c0)
+    i = int(np.argmin(margins))
+    worst = float(margins[i])
+    passed, status = _decide(worst, worst, 0.0)
+    return ConditionResult(passed, worst, 0.0, status, {
+        "per_axis_margin": margins.tolist(), "axis": i,
+        "message": _message(status, f"|e(0)| <= e_bar: min_i (e_bar_i w_i(0) - |y0_i - c_i(0)|) = {worst:.6g}"),
+    })
+
+
 def _workspace(C, W, box: Box, t_c, tol, depth, slack) -> ConditionResult:
     lo = np.array(box.lower)[:, None]
     hi = np.array(box.upper)[:, None]
@@ -387,15 +421,38 @@ def _rates(C, W, t_c, tol, depth) -> tuple[ConditionResult, ConditionResult, dic
     return center, width_rate, raw
 
 
-def _actuator(raw: dict, alpha, beta, u_max, slack) -> ConditionResult:
-    rhs = alpha * u_max - beta
-    need = raw["speed"] - raw["wrate"]
-    need_upper = raw["speed_upper"] - raw["wrate_lower"]
+def _sound_rhs(u_max, beta, w_min, *, K, e_bar, hold_s, g_low, g_up, g_off) -> np.ndarray:
+    """The sound reading's right-hand side, computed here independently of :mod:`stt.actuator`
+    (docs/design.md section 15): the saturated law's restoring authority at the lowest error
+    ``e_in`` the held input can have been computed at, minus the cross-coupling and ``beta``."""
+    K, e_bar, g_low, g_up, g_off = (np.asarray(v, dtype=float) for v in (K, e_bar, g_low, g_up, g_off))
+
+    def level(e):
+        return 2.0 / math.pi * np.arctan(K * np.log((1.0 + e) / (1.0 - e)))
+
+    push = level(e_bar) * u_max
+    cross = g_off * np.array([max([push[j] for j in range(push.size) if j != i], default=0.0) for i in range(push.size)])
+    e_in = e_bar - hold_s * g_low * push / w_min
+    if np.any(e_in <= 0) or np.any(hold_s * (g_up * push + g_low * push) / w_min > e_bar):
+        return np.full(u_max.shape, -np.inf)  # the hold premise fails: nothing is proved
+    return g_low * level(e_in) * u_max - cross - beta
+
+
+def _actuator(raw: dict, rhs, kappa, slack, *, sufficient: bool) -> ConditionResult:
+    wrate, wrate_lower = raw["wrate"], raw["wrate_lower"]
+    if sufficient:  # the sound row is derived for min(wdot_min, 0)
+        wrate, wrate_lower = np.minimum(wrate, 0.0), np.minimum(wrate_lower, 0.0)
+    need = raw["speed"] - kappa * wrate
+    need_upper = raw["speed_upper"] - kappa * wrate_lower
     margin = rhs - need
     margin_lower = rhs - need_upper
     i = int(np.argmin(margin))
     passed, status = _decide(float(margin_lower.min()), float(margin.min()), 0.0, slack=slack)
+    if status == PROVED and not sufficient:
+        status = MET
     return ConditionResult(passed, float(margin[i]), float(raw["speed_when_s"][i]), status, {
+        "sufficient": sufficient,
+        "kappa": kappa.tolist(),
         "rhs": rhs.tolist(),
         "lhs": need.tolist(),
         "lhs_upper_bound": need_upper.tolist(),
@@ -409,7 +466,9 @@ def _actuator(raw: dict, alpha, beta, u_max, slack) -> ConditionResult:
         "pointwise_upper_bound": raw["point_upper"].tolist(),
         "pointwise_when_s": raw["point_when_s"].tolist(),
         "pointwise_margin": (rhs - raw["point"]).tolist(),
-        "message": _message(status, "max_t|cdot_i| - min_t wdot_i <= alpha_i u_max_i - beta_i: margins "
+        "message": _message(status, ("max_t|cdot_i| - kappa_i min(min_t wdot_i, 0) <= rhs_i (sound)" if sufficient else
+                                     "max_t|cdot_i| - min_t wdot_i <= alpha_i u_max_i - beta_i (not sufficient for the "
+                                     "saturated PPC)") + ": margins "
                                     + ", ".join(f"{v:.6g}" for v in margin)
                                     + "; pointwise max_t(|cdot_i| - wdot_i) = "
                                     + ", ".join(f"{v:.6g}" for v in raw["point"])),
@@ -426,7 +485,7 @@ def _positive(value, name: str) -> float:
 
 
 def certify(tube, task: Task, *, w_min: float, u_max, alpha, beta, tol: float = 1e-4, max_depth: int = 30,
-            feasibility_tol: float = 1e-6, stages=None) -> Certificate:
+            feasibility_tol: float = 1e-6, stages=None, sound: Mapping | None = None) -> Certificate:
     """Prove or refute every condition (module docstring) for all ``t in [0, t_c]``.
 
     ``tube`` is a :class:`~stt.tube.BernsteinTube` or :class:`~stt.tube.MonomialBoundsTube`
@@ -434,6 +493,9 @@ def certify(tube, task: Task, *, w_min: float, u_max, alpha, beta, tol: float = 
     ``beta`` are scalars or one number per output axis.  The tube's ``t_c`` is the horizon;
     a task ``t_c`` that differs is an error.  ``stages`` is ``(controller, limits,
     alpha_mode)`` of an N-th order cascade (:mod:`stt.certificate_stages`), or ``None``.
+    ``sound`` (``K``, ``e_bar``, ``hold_s``, ``g_low``, ``g_up``, ``g_off``) checks the sufficient
+    actuator reading instead of ``alpha`` (docs/design.md section 15) and its start premise
+    ``|y(0) - c(0)| <= e_bar w(0)``; only then can the actuator row say ``proved``.
     """
     w_min = float(w_min)
     if not math.isfinite(w_min):
@@ -476,8 +538,15 @@ def certify(tube, task: Task, *, w_min: float, u_max, alpha, beta, tol: float = 
     center, width_rate, raw = _rates(C, W, t_c, tol, max_depth)
     cond["center_speed"] = center
     cond["width_rate"] = width_rate
-    cond["actuator"] = _actuator(raw, alpha, beta, u_max, feasibility_tol)
+    if sound is not None:
+        rhs, kappa = _sound_rhs(u_max, beta, w_min, **sound), as_axis_vector(sound["e_bar"], "e_bar", m)
+        cond["start_level"] = _start_level(C[:, 0], W[:, 0], np.array(task.y0), kappa)
+    else:
+        rhs, kappa = alpha * u_max - beta, np.ones(m)
+    cond["actuator"] = _actuator(raw, rhs, kappa, feasibility_tol, sufficient=sound is not None)
     params = {"w_min": w_min, "u_max": u_max, "alpha": alpha, "beta": beta}
+    if sound is not None:
+        params["sound"] = dict(sound)
     if stages is not None:
         from .certificate_stages import stage_conditions, stage_parameters
         from .stage_bounds import TubeRates

@@ -43,9 +43,12 @@ def _cmd_verify(args) -> int:
     check_outputs({"--out": args.out}, {"--config": args.config, "--tube": args.tube})
     cert = certify(_scenario(args), args.tube, method=args.method, out=args.out)
     for name, cond in cert.conditions.items():
-        mark = "pass" if cond.passed else "FAIL"
+        mark = ("met" if name in cert.not_sufficient else "pass") if cond.passed else "FAIL"
         print(f"{mark:4s}  {name:24s} worst={cond.worst:+.6g}" + (f" at t={cond.when_s:.4f}s" if cond.when_s is not None else ""))
     print(f"certificate: {'PASSED' if cert.passed else 'FAILED'} -> {args.out}")
+    if cert.passed and not cert.proved:
+        print("guarantee: not proved: " + ", ".join(cert.not_sufficient) + " holds in a reading that is not sufficient "
+              "for the saturated PPC (alpha_mode sound is; docs/design.md section 15)")
     return 0 if cert.passed else 1
 
 

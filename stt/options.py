@@ -22,10 +22,10 @@ import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
+from .actuator import ALPHA_MODES
+
 __all__ = ["ProposedOptions", "DasOptions", "ALPHA_MODES", "OBSTACLE_TESTS", "TIME_BASES"]
 
-#: Readings of ``alpha`` in eq. ``stt_opt_actuator_constraints`` (:meth:`stt.task.SystemBounds.alpha`).
-ALPHA_MODES = ("paper", "conservative")
 #: The baseline's obstacle clause: the whole box disjoint, or the authors' box diagonal.
 OBSTACLE_TESTS = ("box", "diagonal")
 #: The baseline's monomial time basis: ``t / t_c``, or the authors' raw seconds.
@@ -78,7 +78,7 @@ class ProposedOptions:
         if not (_is_number(self.d_safe) and self.d_safe >= 0):
             raise ValueError(f"{where}.d_safe: must be a number >= 0, got {self.d_safe!r}")
         if self.alpha_mode not in ALPHA_MODES:
-            raise ValueError(f"{where}.alpha_mode: expected 'paper' or 'conservative', got {self.alpha_mode!r}")
+            raise ValueError(f"{where}.alpha_mode: expected one of {', '.join(ALPHA_MODES)}, got {self.alpha_mode!r}")
         if self.avoidance not in ("subdivision", "sampled"):
             raise ValueError(f"{where}.avoidance: expected 'subdivision' or 'sampled', got {self.avoidance!r}")
         if self.pieces != "auto" and not (_is_int(self.pieces) and self.pieces >= 1):

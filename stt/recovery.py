@@ -36,6 +36,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import least_squares
 
+from .actuator import condition_for
 from .bernstein import basis_matrix
 from .options import ProposedOptions
 from .synthesis import synthesize_proposed
@@ -290,4 +291,4 @@ def rate_margins(C, *, t_c: float, bounds: SystemBounds, u_max, alpha_mode: str)
     with ``wdot_min = 0``, the best a constant width allows): negative means the tube violates it."""
     C = np.asarray(C, dtype=float)
     speed = np.abs(np.diff(C, axis=1)).max(axis=1) * (C.shape[1] - 1) / t_c
-    return bounds.alpha(alpha_mode) * np.asarray(u_max, dtype=float) - bounds.beta() - speed
+    return condition_for(alpha_mode, bounds, np.asarray(u_max, dtype=float)).margin(speed, 0.0)

@@ -75,6 +75,7 @@ import numpy as np
 import pandas as pd
 
 from . import bernstein
+from .actuator import ActuatorCondition
 from .control import PPController
 from .disturbance import Disturbance
 from .simulator import SimulationOptions, simulate_batch
@@ -206,22 +207,21 @@ def _min_bounds(points: np.ndarray, t_c: float, pieces: int = 256) -> tuple[np.n
     return attained, np.minimum(lower, attained)
 
 
-def tube_margins(tube, *, u_max, alpha, beta, g_low) -> dict[str, np.ndarray]:
-    """The actuator margin ``alpha u_max - beta - (max_t |cdot| - min_t wdot)`` per axis with the
-    tube's true rates (eq. ``stt_derived_actuator_constr``), its rigorous lower bound, and the
-    margin with ``alpha = g_low`` (the conservative reading) for comparison."""
+def tube_margins(tube, *, condition: ActuatorCondition, conservative: ActuatorCondition) -> dict[str, np.ndarray]:
+    """The actuator margin of ``condition`` (:class:`stt.actuator.ActuatorCondition`) per axis with
+    the tube's true rates (eq. ``stt_derived_actuator_constr``), its rigorous lower bound, and
+    the margin of the ``conservative`` reading for comparison."""
     C, W = tube.bernstein_form()
     dC = bernstein.derivative(C) / tube.t_c
     dW = bernstein.derivative(W) / tube.t_c
     speed, speed_up = _abs_max_bounds(dC, tube.t_c)
     wrate, wrate_lo = _min_bounds(dW, tube.t_c)
-    u_max, alpha, beta, g_low = (np.asarray(v, dtype=float) for v in (u_max, alpha, beta, g_low))
     return {
         "cdot_max": speed,
         "wdot_min": wrate,
-        "margin": alpha * u_max - beta - (speed - wrate),
-        "margin_lower_bound": alpha * u_max - beta - (speed_up - wrate_lo),
-        "margin_conservative": g_low * u_max - beta - (speed - wrate),
+        "margin": condition.margin(speed, wrate),
+        "margin_lower_bound": condition.margin(speed_up, wrate_lo),
+        "margin_conservative": conservative.margin(speed, wrate),
     }
 
 
@@ -307,9 +307,11 @@ def run_study(scenario, *, alpha_modes: Sequence[str] | None = None,
         # The limit in stage 1's condition: the actuator's for N = 1, the virtual control's
         # (controller.u_max) for an N-th order cascade, whose controller.u_max is u_bar_N.
         u_max = np.array(variant_scenario.require("u_max"))
+        conservative = variant_scenario.actuator_condition("conservative", w_min=0.0)
         for mode in alpha_modes:
-            alpha, beta = bounds.alpha(mode), bounds.beta()
             mode_scenario = Scenario.from_config(apply(base, {"synthesis.proposed.alpha_mode": mode}))
+            condition = mode_scenario.actuator_condition(mode, w_min=mode_scenario.options_for("proposed").w_min)
+            alpha, beta = condition.alpha, condition.beta
             tube_cols: dict[str, Any] = {"t_c": task.t_c}
             for i in range(task.m):
                 tube_cols[f"u_max_u{i + 1}"] = u_max[i]
@@ -332,7 +334,7 @@ def run_study(scenario, *, alpha_modes: Sequence[str] | None = None,
                 tube_cols["margin_conservative"] = None
                 summaries.append(s.assign(synthesis=synthesis, **tube_cols))
                 continue
-            margins = tube_margins(result.tube, u_max=u_max, alpha=alpha, beta=beta, g_low=bounds.g_low)
+            margins = tube_margins(result.tube, condition=condition, conservative=conservative)
             for col in ("cdot_max", "wdot_min", "margin"):
                 for i in range(task.m):
                     tube_cols[f"{col}_y{i + 1}"] = margins[col][i]

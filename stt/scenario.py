@@ -23,6 +23,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from . import methods
+from .actuator import ActuatorCondition, condition_for
 from .control import PPController
 from .simulator import SimulationOptions
 from .stage_bounds import STAGE_KEYS
@@ -33,8 +34,9 @@ __all__ = ["Scenario", "SIMULATION_KEYS", "CERTIFICATE_KEYS", "CASCADE_KEYS"]
 
 #: What a simulation reads (and its MCAP log records): the system model, not its bounds.
 SIMULATION_KEYS = ("task", "system.model", "system.u3", "controller", "simulation")
-#: What a certificate reads besides the tube (whose ``method`` block gives ``w_min`` and ``alpha_mode``).
-CERTIFICATE_KEYS = ("task", "system", "controller.u_max")
+#: What a certificate reads besides the tube (whose ``method`` block gives ``w_min`` and ``alpha_mode``);
+#: the gains, ``e_bar`` and the control period enter the sound actuator reading only (:mod:`stt.actuator`).
+CERTIFICATE_KEYS = ("task", "system", "controller.u_max", "controller.K", "controller.e_bar", "simulation.control_period")
 #: What the conditions of stages 2..N read besides, for an N-th order cascade only (a rule
 #: of a first-order run does not depend on them): the certificate, and the proposed method
 #: (its ``cascade_reads``).
@@ -90,7 +92,8 @@ class Scenario:
             stage_limits = limits_from_config(system_section, ctrl, m) if bounds is not None else None
         elif "K" in ctrl and u_max is not None:
             controller = PPController(tuple(as_axis_vector(ctrl["K"], "controller.K", m)), u_max)
-        simulation = SimulationOptions.from_section(cfg["simulation"], m) if "simulation" in cfg else None
+        # A rule that reads only simulation.control_period (the sound actuator reading) gets a partial section.
+        simulation = SimulationOptions.from_section(cfg["simulation"], m) if "dt" in (cfg.get("simulation") or {}) else None
         options = {}
         for name, section in (cfg.get("synthesis") or {}).items():
             method = methods.get(name)
@@ -104,6 +107,7 @@ class Scenario:
     def _check(self) -> None:
         for name in self.methods:
             methods.get(name)
+        self._check_sound_premises()
         order = getattr(self.system, "order", 1) if self.system is not None else None
         stages = getattr(self.controller, "order", 1) if self.controller is not None else None
         if order is not None and stages is not None and order != stages:
@@ -127,6 +131,20 @@ class Scenario:
             later = self.stage_limits[1:] if self.stage_limits is not None else None
             check_bounds(self.system, self.bounds, x0=x0, t_c=self.task.t_c, later=later)
 
+    def _check_sound_premises(self) -> None:
+        """Refuse, naming the key, a sound actuator reading whose premises fail (:mod:`stt.actuator`)."""
+        options = self.options.get("proposed")
+        if options is None or options.alpha_mode != "sound" or self.bounds is None or self.u_max is None:
+            return
+        has_inputs = "K" in (self.config.get("controller") or {}) and "control_period" in (self.config.get("simulation") or {})
+        if not (has_inputs or self.stage_limits is not None):
+            return
+        e_bar = min(self.actuator_condition("sound", w_min=options.w_min).assumptions["e_bar"])
+        if options.delta > e_bar * options.w_min:
+            raise ValueError(f"synthesis.proposed.delta: {options.delta} lets y(0) start outside |e| <= e_bar = {e_bar:g} "
+                             f"of a tube of half-width w_min = {options.w_min} (a premise of alpha_mode sound); at most "
+                             f"{e_bar * options.w_min:g}")
+
     def require(self, part: str):
         """The part ``part`` (``system``, ``bounds``, ``u_max``, ``controller``, ``simulation``),
         or ``ValueError`` naming the config section it needs."""
@@ -141,6 +159,23 @@ class Scenario:
         if method not in self.options:
             raise ValueError(f"synthesis.{method}: this scenario's config has no options for method {method!r}")
         return self.options[method]
+
+    def actuator_condition(self, mode: str, *, w_min: float) -> ActuatorCondition:
+        """The actuator row of ``mode`` (:func:`stt.actuator.condition_for`) for this scenario;
+        the sound reading takes the saturated law's gains ``controller.K``, ``controller.e_bar``
+        and ``simulation.control_period`` from the config."""
+        bounds, u_max = self.require("bounds"), self.require("u_max")
+        if mode != "sound":
+            return condition_for(mode, bounds, u_max)
+        if self.stage_limits is not None:
+            raise ValueError("synthesis.proposed.alpha_mode: sound is derived for first-order models; an N-th order "
+                             "cascade (controller.stages) takes paper or conservative")
+        ctrl = self.config.get("controller") or {}
+        hold = (self.config.get("simulation") or {}).get("control_period")
+        if "K" not in ctrl or hold is None:
+            raise ValueError("alpha_mode sound: reads controller.K and simulation.control_period, absent from this "
+                             "scenario's config")
+        return condition_for("sound", bounds, u_max, K=ctrl["K"], e_bar=ctrl.get("e_bar"), hold_s=float(hold), w_min=w_min)
 
     def controller_for(self, *, saturated: bool) -> PPController:
         """The PPC of eq. ``control_scheme`` (``saturated``) or its raw demand ``-K eps``."""

@@ -11,7 +11,7 @@ eq. stt_opt_cost_function   ``sum_i sum_j ||C_{i,j+1} - C_{i,j}||^2`` (eq. stts_
 eq. stt_opt_tube_width      ``W_{i,j} >= w_min`` for every control point          (width_min)
 eq. stt_opt_center_traj     ``|d / t_c (C_{i,j+1} - C_{i,j})| <= cdot_max,i``     (center_speed)
 eq. stt_opt_tube_width_rate ``d / t_c (W_{i,j+1} - W_{i,j}) >= wdot_min,i``       (width_rate)
-eq. stt_opt_actuator        ``cdot_max,i - wdot_min,i <= alpha_i u_max,i - beta_i`` (actuator)
+eq. stt_opt_actuator        ``cdot_max,i - kappa_i wdot_min,i <= rhs_i`` (:mod:`stt.actuator`) (actuator)
 eq. stt_opt_ic              ``||C_0 - y(0)||_2 <= delta``                          (start_point)
 eq. t-ras, T(0) in S        ``S_lo <= C_0 - W_0``, ``C_0 + W_0 <= S_hi``           (start_set)
 eq. stt_opt_tc              ``|C_{d,i} - y_goal,i| + W_{d,i} <= rho_G,i`` per axis (target_set)
@@ -65,6 +65,7 @@ import numpy as np
 
 from . import avoidance as av
 from . import synthesis_stages as sg
+from .actuator import ActuatorCondition, condition_for
 from .options import ProposedOptions
 from .separation import decimal_center
 from .synthesis_parts import (
@@ -133,13 +134,14 @@ class ProposedSynthesizer:
         p_tc = ca.SX.sym("t_c")
         p_k = ca.SX.sym("k")
         p_dsafe = ca.SX.sym("d_safe")
+        p_kappa = ca.SX.sym("kappa", m)  # the actuator row's coefficient on wdot_min (stt.actuator)
         # Only the structurally non-zero entries of each A are symbols (an axis-aligned face
         # then touches one axis of C and W, halving the Jacobian of the avoidance rows).
         obs_A = [ca.SX.sym(f"A{j}", _pattern_sparsity(pat, nf, m)) for j, (nf, pat) in enumerate(zip(self.face_counts, face_patterns))]
         obs_b = [ca.SX.sym(f"b{j}", nf) for j, nf in enumerate(self.face_counts)]
         p_R = [ca.SX.sym(f"R{k}", n, n) for k in range(n_pieces)]
         params = [p_u_max, p_alpha, p_beta, p_y0, p_delta, p_wmin, p_s_lo, p_s_hi, p_t_lo, p_t_hi, p_y_lo, p_y_hi,
-                  p_tc, p_k, p_dsafe]
+                  p_tc, p_k, p_dsafe, p_kappa]
         params += [ca.vertcat(*a.nonzeros()) for a in obs_A] + obs_b + [ca.vec(r) for r in p_R]
 
         dC = C[:, 1:] - C[:, :-1]
@@ -154,7 +156,7 @@ class ProposedSynthesizer:
         speed = d / p_tc * dC
         add("center_speed", ca.vertcat(ca.vec(speed) - ca.repmat(cdot_max, d, 1), -ca.vec(speed) - ca.repmat(cdot_max, d, 1)), -ca.inf, 0.0)
         add("width_rate", ca.vec(d / p_tc * dW) - ca.repmat(wdot_min, d, 1), 0.0, ca.inf)
-        add("actuator", cdot_max - wdot_min - (p_alpha * p_u_max - p_beta), -ca.inf, 0.0)
+        add("actuator", cdot_max - p_kappa * wdot_min - (p_alpha * p_u_max - p_beta), -ca.inf, 0.0)
         add("start_point", ca.sumsqr(C[:, 0] - p_y0) - p_delta**2, -ca.inf, 0.0)
         add("start_set", ca.vertcat(C[:, 0] - W[:, 0] - p_s_lo, p_s_hi - C[:, 0] - W[:, 0]), 0.0, ca.inf)
         add("target_set", ca.vertcat(C[:, d] - W[:, d] - p_t_lo, p_t_hi - C[:, d] - W[:, d]), 0.0, ca.inf)
@@ -344,24 +346,27 @@ class ProposedSynthesizer:
                             lbg[row] = exact_lbg[row]
         return lbg, ubg, exact_lbg, snap
 
-    def _params(self, task: Task, bounds: SystemBounds, options: ProposedOptions, u_max: np.ndarray, mats, stages) -> np.ndarray:
-        alpha, beta = bounds.alpha(options.alpha_mode), bounds.beta()
+    def _params(self, task: Task, actuator: ActuatorCondition, options: ProposedOptions, u_max: np.ndarray, mats,
+                stages) -> np.ndarray:
+        alpha, beta = actuator.alpha, actuator.beta
         ws = task.workspace
         y_lo = np.array(ws.lower) if ws is not None else np.zeros(task.m)
         y_hi = np.array(ws.upper) if ws is not None else np.zeros(task.m)
         p = [u_max, alpha, beta, np.array(task.y0), [options.delta], [options.w_min],
              np.array(task.start.lower), np.array(task.start.upper), np.array(task.target.lower), np.array(task.target.upper),
-             y_lo, y_hi, [task.t_c], [options.k], [options.d_safe]]
+             y_lo, y_hi, [task.t_c], [options.k], [options.d_safe], actuator.kappa]
         p += [o.A_array.T[o.A_array.T != 0] for o in task.obstacles] + [o.b_array for o in task.obstacles]
         p += [R.ravel(order="F") for R in mats] + ([stages.parameters()] if self.stages else [])
         return np.concatenate([np.atleast_1d(np.asarray(v, dtype=float)) for v in p])
 
     def solve(self, task: Task, bounds: SystemBounds, options: ProposedOptions, *, u_max, breaks=None, x0=None,
-              raise_on_failure: bool = True, stages=None) -> SynthesisResult:
+              raise_on_failure: bool = True, stages=None, actuator: ActuatorCondition | None = None) -> SynthesisResult:
         """Solve eq. ``stts_opt`` for ``task`` with actuator limits ``u_max`` (per axis).
 
         ``breaks`` are the piece boundaries in ``tau`` (``n_pieces + 1`` of them; uniform by
-        default); ``x0`` a primal start (the straight line by default); ``stages``: N >= 2's rows.
+        default); ``x0`` a primal start (the straight line by default); ``stages``: N >= 2's rows;
+        ``actuator`` the actuator row (:func:`stt.actuator.condition_for`; by default the
+        ``alpha_mode`` reading of ``bounds``, which the sound reading cannot be).
         """
         if self.structure_of(task, options, n_pieces=self.n_pieces or None, stages=sg.count(stages)) != self._structure:
             raise ValueError("this synthesizer was built for a different problem structure")
@@ -371,7 +376,8 @@ class ProposedSynthesizer:
             raise ValueError(f"controller.u_max: must be positive, got {u_max.tolist()}")
         breaks = self._breaks(breaks)
         mats = av.piece_matrices(self.degree, breaks) if breaks.size else np.zeros((0, n, n))
-        p_val = self._params(task, bounds, options, u_max, mats, stages)
+        actuator = actuator or condition_for(options.alpha_mode, bounds, u_max)
+        p_val = self._params(task, actuator, options, u_max, mats, stages)
         lbg, ubg, exact_lbg, snap = self._bounds(task, options)
         if x0 is None:
             x0 = self._initial_guess(task, options.w_min, mats)
@@ -384,6 +390,8 @@ class ProposedSynthesizer:
                 lbx[m * n + i + m * col] = ubx[m * n + i + m * col] = options.w_min
         for sl, lo in zip(self._z_slices, _epigraph_floor(task)):
             lbx[sl] = np.tile(lo, self.n_pieces)
+        if actuator.sufficient:  # the sound row is derived for wdot_min <= 0 (stt.actuator)
+            ubx[2 * m * n + m: 2 * m * n + 2 * m] = 0.0
         sol = self._solver(x0=np.clip(x0, lbx, ubx), p=p_val, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx)
         solve_time = time.perf_counter() - t0
         st = self._solver.stats()
@@ -417,8 +425,7 @@ class ProposedSynthesizer:
             residuals[label] = float(viol[sl].max()) if viol[sl].size else 0.0
         cdot_max = xs[2 * m * n: 2 * m * n + m]
         wdot_min = xs[2 * m * n + m: 2 * m * n + 2 * m]
-        alpha, beta = bounds.alpha(options.alpha_mode), bounds.beta()
-        margin = alpha * u_max - beta - (cdot_max - wdot_min)
+        margin = actuator.margin(cdot_max, wdot_min)
         info, rows = {"form": self.avoidance}, ()
         if self.avoidance == "sampled":
             info["samples"] = self.n_samples
@@ -446,7 +453,7 @@ class ProposedSynthesizer:
         )
         result = _public(result)
         if raise_on_failure and not result.success:
-            _raise_failure(result, task, alpha * u_max - beta)
+            _raise_failure(result, task, actuator.rhs)
         return result
 
 
@@ -463,9 +470,12 @@ def synthesizer_for(task: Task, options: ProposedOptions, *, n_pieces: int | Non
 
 
 def synthesize_proposed(task: Task, bounds: SystemBounds, options: ProposedOptions, *, u_max, raise_on_failure: bool = True,
-                        initial_tube: BernsteinTube | None = None, stages=None) -> SynthesisResult:
-    """Solve eq. ``stts_opt`` for ``task``, choosing the pieces (:mod:`stt.synthesis_adaptive`)."""
+                        initial_tube: BernsteinTube | None = None, stages=None,
+                        actuator: ActuatorCondition | None = None) -> SynthesisResult:
+    """Solve eq. ``stts_opt`` for ``task``, choosing the pieces (:mod:`stt.synthesis_adaptive`);
+    ``actuator`` is the actuator row (required for ``alpha_mode: sound``,
+    :meth:`stt.scenario.Scenario.actuator_condition`)."""
     from .synthesis_adaptive import synthesize_adaptive
 
     return synthesize_adaptive(task, bounds, options, u_max=u_max, raise_on_failure=raise_on_failure,
-                               initial_tube=initial_tube, stages=stages)
+                               initial_tube=initial_tube, stages=stages, actuator=actuator)

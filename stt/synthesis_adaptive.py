@@ -13,6 +13,7 @@ import numpy as np
 
 from . import avoidance as av
 from . import synthesis_stages as sg
+from .actuator import ActuatorCondition, condition_for
 from .options import ProposedOptions
 from .synthesis import _CACHE, _SUCCESS, _TIMEOUT, ProposedSynthesizer, synthesizer_for
 from .synthesis_parts import SynthesisResult, _first_piece_count, _public, _raise_failure
@@ -22,7 +23,7 @@ from .tube import BernsteinTube
 __all__ = ["synthesize_adaptive"]
 
 
-def _relaxation(task: Task, bounds: SystemBounds, options: ProposedOptions, u_max, stages=None) -> SynthesisResult:
+def _relaxation(task: Task, bounds: SystemBounds, options: ProposedOptions, u_max, stages=None, actuator=None) -> SynthesisResult:
     """The sampled form of the same task at the break points and mid-points of the first
     piece layout (``2 K + 1`` samples, so their number does not grow with ``t_c``): a
     relaxation of the subdivision form.  Its build time, when this call built it, is
@@ -32,7 +33,7 @@ def _relaxation(task: Task, bounds: SystemBounds, options: ProposedOptions, u_ma
     n_later = sg.count(stages)
     fresh = tuple(ProposedSynthesizer.structure_of(task, sampled, stages=n_later).values()) not in _CACHE
     synth = synthesizer_for(task, sampled, stages=n_later)
-    result = synth.solve(task, bounds, sampled, u_max=u_max, raise_on_failure=False, stages=stages)
+    result = synth.solve(task, bounds, sampled, u_max=u_max, raise_on_failure=False, stages=stages, actuator=actuator)
     return replace(result, solve_time_s=result.solve_time_s + (synth.build_time_s if fresh else 0.0))
 
 
@@ -43,7 +44,8 @@ def _relaxation_summary(result: SynthesisResult) -> dict:
 
 
 def synthesize_adaptive(task: Task, bounds: SystemBounds, options: ProposedOptions, *, u_max, raise_on_failure: bool = True,
-                        initial_tube: BernsteinTube | None = None, stages=None) -> SynthesisResult:
+                        initial_tube: BernsteinTube | None = None, stages=None,
+                        actuator: ActuatorCondition | None = None) -> SynthesisResult:
     """Build (or reuse) the NLP and solve it; raises :class:`SynthesisError` on failure.
 
     ``initial_tube`` starts IPOPT at its control points instead of the straight line;
@@ -63,7 +65,8 @@ def synthesize_adaptive(task: Task, bounds: SystemBounds, options: ProposedOptio
     """
     adaptive = options.avoidance == "subdivision" and options.pieces == "auto" and bool(task.obstacles)
     n_later = sg.count(stages)
-    relaxed = _relaxation(task, bounds, options, u_max, stages) if adaptive else None
+    actuator = actuator or condition_for(options.alpha_mode, bounds, as_axis_vector(u_max, "controller.u_max", task.m))
+    relaxed = _relaxation(task, bounds, options, u_max, stages, actuator) if adaptive else None
     build = solve = 0.0
     iters = rounds = 0
     if relaxed is not None:
@@ -77,7 +80,8 @@ def synthesize_adaptive(task: Task, bounds: SystemBounds, options: ProposedOptio
     else:
         synth = synthesizer_for(task, options, stages=n_later)
         x0 = None if initial_tube is None else synth.guess_from(task, initial_tube)
-        result = synth.solve(task, bounds, options, u_max=u_max, x0=x0, raise_on_failure=False, stages=stages)
+        result = synth.solve(task, bounds, options, u_max=u_max, x0=x0, raise_on_failure=False, stages=stages,
+                             actuator=actuator)
         build, solve, iters = synth.build_time_s, solve + result.solve_time_s, iters + result.iterations
     if adaptive and relaxed_ok:
         breaks = np.asarray(result.avoidance["breaks"])
@@ -103,7 +107,8 @@ def synthesize_adaptive(task: Task, bounds: SystemBounds, options: ProposedOptio
             synth = synthesizer_for(task, options, n_pieces=len(breaks) - 1, stages=n_later)
             x0 = synth._pack(task, start.tube.center_points, start.tube.width_points, av.piece_matrices(options.degree, breaks))
             x0[2 * task.m * synth._n: 2 * task.m * synth._n + 2 * task.m] = np.concatenate([start.cdot_max, start.wdot_min])
-            result = synth.solve(task, bounds, options, u_max=u_max, breaks=breaks, x0=x0, raise_on_failure=False, stages=stages)
+            result = synth.solve(task, bounds, options, u_max=u_max, breaks=breaks, x0=x0, raise_on_failure=False,
+                                 stages=stages, actuator=actuator)
             build, solve, iters, rounds = build + synth.build_time_s, solve + result.solve_time_s, iters + result.iterations, rounds + 1
     result = replace(result, build_time_s=build, solve_time_s=solve, iterations=iters)
     extra = {"refine_rounds": rounds} if options.avoidance == "subdivision" else {}
@@ -111,6 +116,5 @@ def synthesize_adaptive(task: Task, bounds: SystemBounds, options: ProposedOptio
         extra["relaxation"] = _relaxation_summary(relaxed)
     result = _public(result, **extra)
     if raise_on_failure and not result.success:
-        bounds_rhs = bounds.alpha(options.alpha_mode) * as_axis_vector(u_max, "controller.u_max", task.m) - bounds.beta()
-        _raise_failure(result, task, bounds_rhs)
+        _raise_failure(result, task, actuator.rhs)
     return result

@@ -54,6 +54,12 @@ class ModelBounds:
     g_up: tuple[float, ...]
     g_low: tuple[float, ...]
     reason: str = ""
+    #: ``sup sum_{j != i} |G_ij|`` over the run (the cross-coupling; zero for a diagonal ``G``).
+    g_off: tuple[float, ...] | None = None
+
+    def __post_init__(self):
+        if self.g_off is None:
+            object.__setattr__(self, "g_off", (0.0,) * len(self.g_low))
 
 
 class SystemModel(Protocol):
@@ -101,12 +107,23 @@ def _rotate(x3: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, n
     return c * a - s * b, s * a + c * b
 
 
+def _max_abs_sin(a: float, b: float) -> float:
+    """``max |sin(x)|`` for ``x`` in ``[a, b]``."""
+    lo, hi = min(a, b), max(a, b)
+    k = math.ceil((lo - math.pi / 2) / math.pi)
+    if math.pi / 2 + math.pi * k <= hi:
+        return 1.0
+    return max(abs(math.sin(lo)), abs(math.sin(hi)))
+
+
 def _heading_bounds(x3: float, u3: float, t_c: float) -> ModelBounds:
-    """``G = R2(x3)`` while the heading turns at ``u3`` from ``x3``: ``g_up = 1``, ``g_low = min cos x3``."""
+    """``G = R2(x3)`` while the heading turns at ``u3`` from ``x3``: ``g_up = 1``, ``g_low = min cos x3``,
+    ``g_off = max |sin x3|`` (the off-diagonal entries ``-+ sin x3``)."""
     end = x3 + u3 * float(t_c)
     g_low = _min_cos(x3, end)
-    reason = f"min cos x3 for x3 in [{min(x3, end):g}, {max(x3, end):g}] rad (x3(0) = {x3:g}, u3 = {u3:g} rad/s)"
-    return ModelBounds(f_up=(0.0, 0.0), g_up=(1.0, 1.0), g_low=(g_low, g_low), reason=reason)
+    g_off = _max_abs_sin(x3, end)
+    reason = f"min cos x3, max |sin x3| for x3 in [{min(x3, end):g}, {max(x3, end):g}] rad (x3(0) = {x3:g}, u3 = {u3:g} rad/s)"
+    return ModelBounds(f_up=(0.0, 0.0), g_up=(1.0, 1.0), g_low=(g_low, g_low), reason=reason, g_off=(g_off, g_off))
 
 
 class _FirstOrder:
@@ -272,8 +289,8 @@ def check_bounds(model: SystemModel, bounds, *, x0, t_c: float, later=None) -> N
             raise ValueError(f"system.u3: the {model.name} model loses its authority during the run "
                              f"(g_low = {min(theirs.g_low):.6g} <= 0, {theirs.reason}); Assumption 2 does not hold")
         for name, worse in (("f_up", lambda a, b: a < b - tol), ("g_up", lambda a, b: a < b - tol),
-                            ("g_low", lambda a, b: a > b + tol)):
-            for i, (a, b) in enumerate(zip(getattr(ours, name), getattr(theirs, name))):
+                            ("g_low", lambda a, b: a > b + tol), ("g_off", lambda a, b: a < b - tol)):
+            for i, (a, b) in enumerate(zip(getattr(ours, name, None) or (), getattr(theirs, name))):
                 if worse(a, b):
                     rel = "at most" if name == "g_low" else "at least"
                     raise ValueError(f"{at}.{name}[{i}]: {a:g} claims more than the {model.name} model gives; it must "

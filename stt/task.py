@@ -257,10 +257,15 @@ class SystemBounds:
     g_low: tuple[float, ...]
     d_up: tuple[float, ...]
     p2: tuple[float, ...]
+    #: ``sum_{j != i} |G_ij| <= g_off,i``: the cross-coupling the sound actuator reading
+    #: (:mod:`stt.actuator`) charges against each axis's authority; zero for a diagonal ``G``.
+    g_off: tuple[float, ...] | None = None
 
     def __post_init__(self):
         m = len(_finite_vector(self.f_up, "system.f_up"))
-        for name in ("f_up", "g_up", "g_low", "d_up", "p2"):
+        if self.g_off is None:
+            object.__setattr__(self, "g_off", (0.0,) * m)
+        for name in ("f_up", "g_up", "g_low", "d_up", "p2", "g_off"):
             vec = _finite_vector(getattr(self, name), f"system.{name}", length=m)
             if any(v < 0 for v in vec):
                 raise ValueError(f"system.{name}: must be >= 0, got {list(vec)}")
@@ -280,7 +285,10 @@ class SystemBounds:
             return np.array(self.g_up) + np.array(self.g_low)
         if mode == "conservative":
             return np.array(self.g_low)
-        raise ValueError(f"synthesis.proposed.alpha_mode: expected 'paper' or 'conservative', got {mode!r}")
+        if mode == "sound":
+            raise ValueError("alpha_mode sound: its right-hand side needs the controller and the control period "
+                             "(stt.actuator.condition_for), not the bounds alone")
+        raise ValueError(f"synthesis.proposed.alpha_mode: expected 'paper', 'conservative' or 'sound', got {mode!r}")
 
     def beta(self) -> np.ndarray:
         """``beta = f_up + g_up p2 + d_up`` of eq. ``stt_derived_actuator_constr``."""
@@ -334,4 +342,6 @@ def system_bounds_from_config(config: Mapping[str, Any], m: int) -> SystemBounds
     for name in ("f_up", "g_up", "g_low", "d_up"):
         vals[name] = tuple(as_axis_vector(_get(s, name, "system"), f"system.{name}", m))
     vals["p2"] = tuple(as_axis_vector(s.get("p2", 0.0), "system.p2", m))
+    if s.get("g_off") is not None:
+        vals["g_off"] = tuple(as_axis_vector(s["g_off"], "system.g_off", m))
     return SystemBounds(**vals)

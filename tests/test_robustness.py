@@ -12,6 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from stt.actuator import condition_for
 from stt.atomic import write_csv as write_table
 from stt.certificate import certify
 from stt.control import PPController
@@ -137,7 +138,8 @@ def test_outward_beyond_the_authority_exits_as_events_never_nan(tube, sim_option
 def test_margins_agree_with_the_certificate(config, task, bounds, tube):
     alpha, beta = bounds.alpha("paper"), bounds.beta()
     u_max = config["controller"]["u_max"]
-    margins = tube_margins(tube, u_max=u_max, alpha=alpha, beta=beta, g_low=bounds.g_low)
+    margins = tube_margins(tube, condition=condition_for("paper", bounds, u_max),
+                           conservative=condition_for("conservative", bounds, u_max))
     cert = certify(tube, task, w_min=0.4, u_max=u_max, alpha=alpha, beta=beta)
     data = cert.conditions["actuator"].data
     np.testing.assert_allclose(margins["margin"], data["per_axis_margin"], atol=1e-4)

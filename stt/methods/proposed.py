@@ -23,7 +23,10 @@ __all__ = ["METHOD", "ProposedMethod"]
 class ProposedMethod:
     name = "proposed"
     options_type = ProposedOptions
-    reads = ("task", "system", "controller.u_max", "synthesis.proposed")
+    #: ``controller.K``, ``controller.e_bar`` and ``simulation.control_period`` enter the row of
+    #: ``alpha_mode: sound`` only (:mod:`stt.actuator`).
+    reads = ("task", "system", "controller.u_max", "controller.K", "controller.e_bar", "simulation.control_period",
+             "synthesis.proposed")
     #: Read besides for an N-th order cascade: the rows of stages 2..N.
     cascade_reads = STAGE_KEYS
     section_schema = None
@@ -42,9 +45,11 @@ class ProposedMethod:
         from ..synthesis import synthesize_proposed
 
         options = scenario.options_for(self.name)
+        actuator = scenario.actuator_condition(options.alpha_mode, w_min=options.w_min)
         result = synthesize_proposed(scenario.task, scenario.require("bounds"), options, u_max=scenario.require("u_max"),
-                                     stages=_stage_rows(scenario, options.alpha_mode))
-        return MethodResult(tube=result.tube, stats=result.stats)
+                                     stages=_stage_rows(scenario, options.alpha_mode), actuator=actuator)
+        stats = dict(result.stats, actuator=actuator.assumptions) if actuator.sufficient else result.stats
+        return MethodResult(tube=result.tube, stats=stats)
 
 
 def _stage_rows(scenario, alpha_mode: str):

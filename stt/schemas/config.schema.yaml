@@ -84,6 +84,13 @@ properties:
       g_low: {$ref: "#/definitions/posvector"}
       d_up: {$ref: "#/definitions/nonnegvector"}
       p2: {$ref: "#/definitions/nonnegvector"}
+      g_off:
+        description: >-
+          sum_{j != i} |G_ij| <= g_off_i over the run per axis (the cross-coupling of the
+          input gain), which alpha_mode sound charges against each axis's authority; 0 (no
+          default written) for a diagonal G. Checked against the model: with u3 != 0 the
+          omnidirectional robot needs at least max |sin x3| over the run.
+        $ref: "#/definitions/nonnegvector"
       stages:
         description: >-
           Bounds of Assumptions 1-2 for stages 2..N of an N-th order model (one entry per
@@ -115,9 +122,11 @@ properties:
       u_max: {$ref: "#/definitions/posvector"}
       e_bar:
         description: >-
-          For N >= 2: the bound on |e_1| over which sup |psi_1| of the stage bounds is taken
-          (docs/design.md section 13), a premise in [0, 1); a number applies to every axis.
-          Defaulted (0.9) only when stages is given.
+          The level e_bar in [0, 1) that |e_1| is kept below: for N >= 2 the bound over which
+          sup |psi_1| of the stage bounds is taken (docs/design.md section 13); for
+          alpha_mode sound the invariant level of the sufficient condition (section 15). A
+          number applies to every axis. Defaulted (0.9) only when stages is given; the sound
+          reading takes 0.9 when it is absent.
         oneOf:
           - {type: number, minimum: 0, exclusiveMaximum: 1}
           - {type: array, items: {type: number, minimum: 0, exclusiveMaximum: 1}, minItems: 1}
@@ -166,7 +175,11 @@ properties:
           k: {type: number, exclusiveMinimum: 0, default: 20.0}
           d_safe: {type: number, minimum: 0, default: 0.1}
           sample_dt: {type: number, exclusiveMinimum: 0, default: 0.05}
-          alpha_mode: {type: string, enum: [paper, conservative], default: paper}
+          # alpha of eq. stt_opt_actuator_constraints: paper (g_up + g_low) and conservative
+          # (g_low) are not sufficient for the saturated PPC; sound is (stt.actuator,
+          # docs/design.md section 15) and reads controller.K, controller.e_bar and
+          # simulation.control_period.
+          alpha_mode: {type: string, enum: [paper, conservative, sound], default: paper}
           # Obstacle avoidance: "subdivision" proves it for every t on Bernstein pieces
           # (docs/design.md, "Sample-free avoidance"); "sampled" is the paper's form at
           # t = 0, sample_dt, ..., t_c (sample_dt is read only by it).
@@ -260,7 +273,7 @@ properties:
       seed: {type: integer, minimum: 0, default: 0}
       alpha_modes:
         type: array
-        items: {type: string, enum: [paper, conservative]}
+        items: {type: string, enum: [paper, conservative, sound]}
         default: [paper, conservative]
   sweep:
     description: >
