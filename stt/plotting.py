@@ -90,9 +90,12 @@ STYLE = {
 }
 
 # Okabe-Ito colours: distinguishable with colour-vision deficiencies and in greyscale.
-METHOD_COLORS = {"proposed": "#0072B2", "das": "#D55E00", "proposed-saturated": "#009E73"}
+# The sufficient tube (alpha_mode sound) and its saturated run share a colour.
+METHOD_COLORS = {"proposed": "#0072B2", "das": "#D55E00", "proposed-saturated": "#009E73",
+                 "proposed-sound": "#CC79A7", "proposed-sound-saturated": "#CC79A7"}
 _EXTRA_COLORS = ("#CC79A7", "#E69F00", "#56B4E9", "#000000")
-DEFAULT_LABELS = {"proposed": "Proposed", "das": "Das et al.", "proposed-saturated": "Proposed (saturated)"}
+DEFAULT_LABELS = {"proposed": "Proposed", "das": "Das et al.", "proposed-saturated": "Proposed (saturated)",
+                  "proposed-sound": "Proposed, sufficient row", "proposed-sound-saturated": "Sufficient (saturated)"}
 
 _COLLISION_COLOR = "#C00000"
 _EXIT_STYLE = {"marker": "x", "color": "red", "markersize": 6, "markeredgewidth": 1.4, "linestyle": "none", "zorder": 6}

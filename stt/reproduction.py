@@ -22,7 +22,7 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-__all__ = ["skipped_notes", "claims", "limit_section", "robustness_claims", "robustness_section", "reproduction_markdown", "REDUCTION_TOTAL_MIN", "REDUCTION_EACH_MIN"]
+__all__ = ["skipped_notes", "claims", "limit_section", "robustness_claims", "robustness_section", "sufficient_section", "reproduction_markdown", "REDUCTION_TOTAL_MIN", "REDUCTION_EACH_MIN"]
 
 REDUCTION_TOTAL_MIN = 0.40
 REDUCTION_EACH_MIN = 0.30
@@ -177,17 +177,78 @@ def _inputs(effort: pd.DataFrame) -> list[str]:
     return sorted(effort["input"].unique(), key=lambda n: (len(n), n))
 
 
+def _verdict(cert: Mapping) -> str:
+    """A certificate's overall verdict: proved, met in a reading that is not sufficient, or failed."""
+    if not cert["passed"]:
+        return "FAIL"
+    if cert.get("proved", False):
+        return "proved"
+    return "passed, not proved (" + ", ".join(cert.get("not_sufficient", [])) + ": not sufficient)"
+
+
 def _certificate_section(certificates: Mapping[str, Mapping]) -> list[str]:
     lines = ["## All-t certificates", "",
+             "`proved` is a proof for all t; `met (not sufficient)` is a condition that holds in a reading "
+             "that does not guarantee what it is meant to (the paper's and the conservative actuator rows: "
+             "docs/design.md section 15); `informational` is a measurement.", "",
              "| method | condition | verdict | worst value | at t (s) |", "|---|---|---|---:|---:|"]
     for method, cert in certificates.items():
         for name, c in cert["conditions"].items():
             when = c.get("when_s")
             worst = c.get("worst")
-            lines.append(f"| {method} | {name} | {'pass' if c['passed'] else 'FAIL'} | "
+            lines.append(f"| {method} | {name} | {c['detail'] if c['passed'] else 'FAIL'} | "
                          f"{'n/a' if worst is None else f'{worst:.4f}'} | {'' if when is None else f'{when:.3f}'} |")
-        lines.append(f"| {method} | **overall** | {'pass' if cert['passed'] else 'FAIL'} | | |")
+        lines.append(f"| {method} | **overall** | {_verdict(cert)} | | |")
     return lines + [""]
+
+
+def sufficient_section(*, tube: Mapping, certificate: Mapping, runs: pd.DataFrame, limit: Mapping | None,
+                       u_max: Sequence[float]) -> list[str]:
+    """The ``reproduction.md`` section on the tube with the sufficient actuator row (``alpha_mode:
+    sound``) beside the paper's reading: its certificate, the premises it rests on, the effort of
+    both tubes with the unsaturated and the saturated PPC, and their gap to the physical limit.
+    ``runs`` is an effort table (:func:`stt.effort.effort_table`) of the logs ``proposed``,
+    ``proposed-saturated``, ``proposed-sound`` and ``proposed-sound-saturated``."""
+    reading = tube.get("stats", {}).get("actuator", {})
+    act = certificate["conditions"]["actuator"]
+    lines = ["## The sufficient tube (alpha_mode sound)", "",
+             "The paper's actuator row (alpha = g_up + g_low) and the conservative one (alpha = g_low) are not "
+             "sufficient for the saturated PPC: the saturated law restores with u_max (2/pi) arctan(K eps), which "
+             "reaches u_max only as |e| -> 1, so a tube on either row can lose the robot (docs/design.md section 15). "
+             "The sufficient row asks cdot_max - e_bar min(wdot_min, 0) <= g_low sigma(e_in) u_max - g_off (...) - beta, "
+             "which keeps |e| <= e_bar for every disturbance |d| <= d_up under the zero-order hold. The Table above "
+             "keeps the paper's reading, which is what the paper computed; this tube is built beside it.", ""]
+    if reading:
+        lines += [f"- premises: e_bar = {reading['e_bar']}, K = {reading['K']}, control period h = {reading['hold_s']} s, "
+                  f"w_min = {reading['w_min']}; sigma(e_bar) = {_fmts(reading['sigma_e_bar'])}, the lowest error the held "
+                  f"input can have been computed at e_in = {_fmts(reading['e_in'])}, sigma(e_in) = {_fmts(reading['sigma_e_in'])};",
+                  f"- right-hand side per axis: {_fmts(act['rhs'])} (the paper's reading: g_up + g_low times u_max minus beta);"]
+    lines += [f"- certificate: {_verdict(certificate)}; actuator row {act['detail']}, margin {act['worst']:.4g} "
+              f"(certified lower bound {act['lower_bound']:.4g}).", "",
+              "| tube | PPC | status | max\|u\|/u_max | " + " | ".join(f"int {i}^2 dt" for i in _inputs(runs))
+              + " | total | against the limit |", "|---|---|---|---:|" + "---:|" * (len(_inputs(runs)) + 2)]
+    for label, tube_name, law in (("proposed", "paper's reading", "unsaturated"), ("proposed-saturated", "paper's reading", "saturated"),
+                                  ("proposed-sound", "sufficient row", "unsaturated"),
+                                  ("proposed-sound-saturated", "sufficient row", "saturated")):
+        if label not in set(runs["method"]):
+            continue
+        per = [_cell(runs, label, i, "int_sq_dt") for i in _inputs(runs)]
+        peak = max(max(abs(_cell(runs, label, i, "u_min")), abs(_cell(runs, label, i, "u_max"))) / u
+                   for i, u in zip(_inputs(runs), u_max))
+        lines.append(f"| {tube_name} | {law} | {_status(runs, label)} | {_fmt(peak)} | "
+                     + " | ".join(_fmt(v) for v in per) + f" | {_fmt(sum(per))} | {_against_limit(sum(per), limit)} |")
+    return lines + [""]
+
+
+def _fmts(values) -> str:
+    return "[" + ", ".join(f"{float(v):.4g}" for v in values) + "]"
+
+
+def _against_limit(total: float, limit: Mapping | None) -> str:
+    if limit is None or limit.get("status") == "not evaluated" or limit.get("best") is None:
+        return "n/a"
+    lo, hi = total / limit["best"]["total"], total / limit["lower_bound"]["dual_bound"]
+    return f"{lo:.2f}x" if f"{lo:.2f}" == f"{hi:.2f}" else f"{lo:.2f}x to {hi:.2f}x"
 
 
 def _claimrobustness_section(variants: pd.DataFrame, summary: Mapping) -> list[str]:
@@ -359,7 +420,10 @@ def reproduction_markdown(*, effort: pd.DataFrame, replay: pd.DataFrame | None, 
                           tubes: Mapping[str, Mapping], published: Mapping, u_max: Sequence[float], label: str,
                           simulation: Mapping | None = None, robustness: pd.DataFrame | None = None,
                           claim_variants: pd.DataFrame | None = None, claim_summary: Mapping | None = None,
-                          methods: Sequence[str] = ("proposed", "das"), limit: Mapping | None = None) -> str:
+                          methods: Sequence[str] = ("proposed", "das"), limit: Mapping | None = None,
+                          sufficient: Mapping | None = None) -> str:
+    """The report's Markdown; ``sufficient`` (``tube``, ``certificate``, ``runs``) adds the section
+    on the tube with the sufficient actuator row (:func:`sufficient_section`)."""
     lines = [f"# Reproduction report ({label})", "",
              "Generated by the workflow from files only; every number below comes from this run.", ""]
     m = int(effort["input"].nunique())
@@ -379,7 +443,9 @@ def reproduction_markdown(*, effort: pd.DataFrame, replay: pd.DataFrame | None, 
         lines += _replay_section(replay, simulation)
     if claim_variants is not None and claim_summary is not None:
         lines += _claimrobustness_section(claim_variants, claim_summary)
-    lines += _certificate_section(certificates)
+    if sufficient is not None:
+        lines += sufficient_section(**sufficient, limit=limit, u_max=u_max)
+    lines += _certificate_section({**certificates, **({"proposed-sound": sufficient["certificate"]} if sufficient else {})})
     if robustness is not None:
         lines += robustness_section(robustness)
     if m == 2:

@@ -93,7 +93,8 @@ def test_published_tube_rates_and_actuator(published, task, bounds):
     np.testing.assert_allclose(wr.data["per_axis_min"], wrate, atol=1e-4)
     rhs = bounds.alpha("paper") * 1.0 - bounds.beta()
     np.testing.assert_allclose(act.data["per_axis_margin"], rhs - (speed - wrate), atol=2e-4)
-    assert act.passed and act.detail == "proved"
+    # The paper's reading holds but is not sufficient for the saturated PPC (docs/design.md section 15).
+    assert act.passed and act.detail == "met (not sufficient)" and not cert.proved
     pointwise = (np.abs(published.center_rate(t)) - published.width_rate(t)).max(axis=1)
     np.testing.assert_allclose(act.data["pointwise_max"], pointwise, atol=1e-4)
     # sup |cdot| - inf wdot >= sup (|cdot| - wdot): the paper's form is the stronger requirement
@@ -130,7 +131,7 @@ def test_proposed_synthesis_passes_every_condition(synthesized, task, bounds):
                    alpha=bounds.alpha(options.alpha_mode), beta=bounds.beta())
     assert cert.passed, {n: cert.conditions[n].data["message"] for n in cert.failed}
     for name, c in cert.conditions.items():
-        assert c.detail in ("proved", "informational"), name
+        assert c.detail in (("met (not sufficient)",) if name == "actuator" else ("proved", "informational")), name
     t = np.linspace(0.0, T_C, 50_001)
     for obs in task.obstacles:
         c = cert.conditions[f"obstacle:{obs.name}"]

@@ -96,10 +96,12 @@ def test_funnel_parameters_that_leave_no_room_name_the_stage_and_field(tmp_path)
     assert "Traceback" not in proc.stderr and not (tmp_path / "t.json").exists()
 
 
-def test_the_certificate_names_and_proves_stage_2(n2, tmp_path):
+def test_the_certificate_names_stage_2_met_not_proved(n2, tmp_path):
+    """Stage 2's condition rests on |e_1| <= e_bar_1, which stage 1's row does not imply
+    (docs/design.md section 15): a bound that holds is met, not proved."""
     scenario, result = n2
     cert = stt.certify(scenario, result)
-    assert cert.passed and cert.conditions["stage:2"].detail == "proved"
+    assert cert.passed and cert.conditions["stage:2"].detail == "met (not sufficient)" and not cert.proved
     assert cert.parameters["stages"]["u_bar"][1] == list(scenario.controller.u_bar[1])
     paper = stt.load_scenario(PAPER)
     assert not any(name.startswith("stage") for name in stt.certify(paper, stt.synthesize(paper, method="proposed")).conditions)

@@ -274,7 +274,14 @@ properties:
       alpha_modes:
         type: array
         items: {type: string, enum: [paper, conservative, sound]}
-        default: [paper, conservative]
+        default: [paper, conservative, sound]
+  sufficient_tube:
+    description: >-
+      Build, beside the paper's reading, the proposed tube with the sufficient actuator row
+      (alpha_mode sound, docs/design.md section 15): its certificate, its logs, Fig. 1 and
+      reproduction.md. A first-order model only; false leaves it out.
+    type: boolean
+    default: true
   sweep:
     description: >
       A parameter sweep (config/sweeps/*.yaml, given with --configfile). When present,

@@ -4,7 +4,7 @@
 # it reads, so a changed gain reruns simulation and what follows, not synthesis.
 from stt import methods
 from stt.config import ConfigError, validate_config
-from stt.overrides import canonical, subset
+from stt.overrides import apply, canonical, subset
 from stt.scenario import CASCADE_KEYS, CERTIFICATE_KEYS, SIMULATION_KEYS
 
 try:
@@ -26,8 +26,16 @@ CASCADE = bool(config["controller"].get("stages"))
 ACTUATOR_U_MAX = (config["controller"].get("stages") or [config["controller"]])[-1]["u_max"]
 
 
+# The sufficient tube (alpha_mode sound, docs/design.md section 15) beside the paper's
+# reading: its certificate, its logs, Fig. 1 and reproduction.md; `sufficient_tube: false`
+# leaves it out (it is derived for first-order models only).
+SUFFICIENT = "proposed" in METHODS and config.get("sufficient_tube", True) and not CASCADE
+#: Tube variants of a registered method: name -> (method, {dotted key: value}).
+VARIANTS = {"proposed-sound": ("proposed", {"synthesis.proposed.alpha_mode": "sound"})} if SUFFICIENT else {}
+
+
 wildcard_constraints:
-    method="|".join(METHODS),
+    method="|".join(METHODS + list(VARIANTS)),
 
 
 def sections(*names):
@@ -35,10 +43,18 @@ def sections(*names):
     return subset(config, names)
 
 
+def base_method(name):
+    """The registered method behind a tube name (a variant's, or the name itself)."""
+    return VARIANTS.get(name, (name, {}))[0]
+
+
 def synthesis_params(method):
-    """What the method reads (its `reads`, from the registry stt.methods; for a cascade also its `cascade_reads`)."""
-    impl = methods.get(method)
-    return subset(config, tuple(impl.reads) + (tuple(getattr(impl, "cascade_reads", ())) if CASCADE else ()))
+    """What the method reads (its `reads`, from the registry stt.methods; for a cascade also its
+    `cascade_reads`), with a variant's overrides."""
+    base, changes = VARIANTS.get(method, (method, {}))
+    impl = methods.get(base)
+    cfg = subset(config, tuple(impl.reads) + (tuple(getattr(impl, "cascade_reads", ())) if CASCADE else ()))
+    return canonical(apply(cfg, changes))
 
 
 def certificate_params():
@@ -59,12 +75,20 @@ def all_logs():
     logs = unsaturated_logs()
     if "proposed" in METHODS:
         logs["proposed-saturated"] = f"{RESULTS}/logs/proposed-saturated.mcap"
+    for name in VARIANTS:
+        logs[name] = f"{RESULTS}/logs/{name}.mcap"
+        logs[f"{name}-saturated"] = f"{RESULTS}/logs/{name}-saturated.mcap"
     return logs
+
+
+def tube_names():
+    """Every tube the run builds: its methods' and their variants'."""
+    return METHODS + list(VARIANTS)
 
 
 def paper_artifacts():
     out = [f"{RESULTS}/effort.csv", f"{RESULTS}/effort_limit.json"] + ([f"{RESULTS}/replay.csv"] if PLANAR else [])
-    out += expand(f"{RESULTS}/certificates/{{method}}.json", method=METHODS)
+    out += expand(f"{RESULTS}/certificates/{{method}}.json", method=tube_names())
     out += list(all_logs().values())
     out += expand(f"{FIGURES}/{{name}}.{{ext}}", name=["fig1", "fig2"], ext=["pdf", "png"])
     out += [f"{FIGURES}/table.tex", f"{FIGURES}/reproduction.md"]

@@ -25,8 +25,8 @@ rule effort_table:
 rule figures:
     """Fig. 1 (task, tubes, trajectories, inputs) and Fig. 2 (effort comparison)."""
     input:
-        tubes=expand(f"{RESULTS}/tubes/{{method}}.json", method=METHODS),
-        certificates=expand(f"{RESULTS}/certificates/{{method}}.json", method=METHODS),
+        tubes=expand(f"{RESULTS}/tubes/{{method}}.json", method=tube_names()),
+        certificates=expand(f"{RESULTS}/certificates/{{method}}.json", method=tube_names()),
         logs=list(all_logs().values()),
     output:
         fig1_pdf=f"{FIGURES}/fig1.pdf",
@@ -39,6 +39,7 @@ rule figures:
         ),
     params:
         methods=METHODS,
+        tube_names=tube_names(),
         log_labels=list(all_logs()),
         u_max=ACTUATOR_U_MAX,
         task=sections("task"),
@@ -84,6 +85,18 @@ rule reproduction_report:
         certificates=expand(f"{RESULTS}/certificates/{{method}}.json", method=METHODS),
         tubes=expand(f"{RESULTS}/tubes/{{method}}.json", method=METHODS),
         reference=config["reference"],
+        # The sufficient tube beside the paper's reading (docs/design.md section 15).
+        **(
+            {
+                "sufficient_tube": f"{RESULTS}/tubes/proposed-sound.json",
+                "sufficient_certificate": f"{RESULTS}/certificates/proposed-sound.json",
+                "sufficient_log": f"{RESULTS}/logs/proposed-sound.mcap",
+                "sufficient_saturated_log": f"{RESULTS}/logs/proposed-sound-saturated.mcap",
+                "saturated_log": f"{RESULTS}/logs/proposed-saturated.mcap",
+            }
+            if VARIANTS
+            else {}
+        ),
     output:
         md=report(
             f"{FIGURES}/reproduction.md",

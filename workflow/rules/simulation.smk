@@ -19,21 +19,22 @@ rule simulate:
 
 
 rule simulate_saturated:
-    """The proposed tube with the saturated PPC of eq. control_scheme."""
+    """A proposed tube (the paper's reading or the sufficient one) with the saturated PPC of
+    eq. control_scheme."""
     input:
-        tube=f"{RESULTS}/tubes/proposed.json",
+        tube=f"{RESULTS}/tubes/{{method}}.json",
     output:
-        log=f"{RESULTS}/logs/proposed-saturated.mcap",
+        log=f"{RESULTS}/logs/{{method}}-saturated.mcap",
     params:
         cfg=simulation_params(),
-        method="proposed",
+        method=lambda wc: wc.method,
         saturated=True,
     conda:
         "../envs/stt.yaml"
     log:
-        f"{RESULTS}/jobs/simulate-proposed-saturated.log",
+        f"{RESULTS}/jobs/simulate-{{method}}-saturated.log",
     benchmark:
-        f"{RESULTS}/benchmarks/simulate-proposed-saturated.tsv"
+        f"{RESULTS}/benchmarks/simulate-{{method}}-saturated.tsv"
     script:
         "../scripts/simulate.py"
 

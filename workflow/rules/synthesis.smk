@@ -4,7 +4,7 @@ rule synthesize:
         tube=f"{RESULTS}/tubes/{{method}}.json",
     params:
         cfg=lambda wc: synthesis_params(wc.method),
-        method=lambda wc: wc.method,
+        method=lambda wc: base_method(wc.method),
     conda:
         "../envs/stt.yaml"
     log:

@@ -1,12 +1,20 @@
 import pandas as pd
 
 from stt.atomic import atomic_write_text
+from stt.effort import effort_table
 from stt.jobs import logged
 from stt.reproduction import load_json, reproduction_markdown
 
 with logged(snakemake.log[0]):
     methods = snakemake.params.methods
     inputs = dict(snakemake.input.items())
+    sufficient = None
+    if "sufficient_tube" in inputs:
+        logs = {"proposed-saturated": inputs["saturated_log"], "proposed-sound": inputs["sufficient_log"],
+                "proposed-sound-saturated": inputs["sufficient_saturated_log"]}
+        runs = pd.concat([pd.read_csv(snakemake.input.effort), effort_table(logs)], ignore_index=True)
+        sufficient = {"tube": load_json(inputs["sufficient_tube"]), "certificate": load_json(inputs["sufficient_certificate"]),
+                      "runs": runs}
     text = reproduction_markdown(
         effort=pd.read_csv(snakemake.input.effort),
         limit=load_json(snakemake.input.limit),
@@ -21,5 +29,6 @@ with logged(snakemake.log[0]):
         u_max=snakemake.params.u_max,
         label=snakemake.params.label,
         simulation=snakemake.params.simulation,
+        sufficient=sufficient,
     )
     atomic_write_text(snakemake.output.md, text)

@@ -1,0 +1,161 @@
+"""The sufficient actuator condition (``alpha_mode: sound``, :mod:`stt.actuator`, docs/design.md
+section 15) against the readings that are not sufficient.
+
+The counterexample is the project's own: the paper task at ``t_c = 5.5`` with the
+conservative reading (``alpha = g_low``) meets its row with margin 0 and the saturated PPC
+still loses the robot, at a 50 ms and at a 1 ms control period (so it is not a sampling
+effect).  The sound tube of the same task family keeps every run at ``|e| <= e_bar``.  A
+Hypothesis property then tracks random tubes scaled in time to meet the sound row with the
+outward worst-case disturbance: no run may leave ``|e| <= e_bar``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from stt.actuator import DEFAULT_E_BAR, SoundPremiseError, condition_for, saturation_level
+from stt.api import certify, synthesize
+from stt.control import PPController
+from stt.disturbance import Disturbance
+from stt.overrides import apply
+from stt.robustness import monte_carlo
+from stt.scenario import Scenario
+from stt.simulator import SimulationOptions, simulate_batch
+from stt.systems import SingleIntegrator
+from stt.task import SystemBounds
+from stt.tube import BernsteinTube
+
+
+def _scenario(config, **overrides) -> Scenario:
+    return Scenario.from_config(apply(config, overrides))
+
+
+def _study(scenario, result, n: int = 6):
+    """Saturated PPC under ``n`` random disturbances per hold time, the outward worst case and the corners."""
+    return monte_carlo(result.tube, scenario.controller_for(saturated=True), scenario.require("simulation"),
+                       d_up=scenario.bounds.d_up, n=n, seed=0, system=scenario.require("system"))
+
+
+@pytest.mark.parametrize("period", [0.05, 0.001])
+def test_the_conservative_reading_meets_its_row_and_loses_the_robot(config, period):
+    sc = _scenario(config, **{"task.t_c": 5.5, "simulation.control_period": period,
+                              "synthesis.proposed.alpha_mode": "conservative"})
+    result = synthesize(sc, method="proposed")
+    cert = certify(sc, result)
+    act = cert.conditions["actuator"]
+    assert act.passed and act.detail == "met (not sufficient)" and not cert.proved
+    assert act.worst == pytest.approx(0.0, abs=1e-6)  # the synthesis puts the tube on the row
+    runs = _study(sc, result)
+    outward = runs[runs["kind"] == "outward"]
+    assert (outward["status"] == "tube_exit").all()
+    assert (runs["status"] == "tube_exit").sum() >= 3
+
+
+@pytest.mark.parametrize("t_c, period", [(6.5, 0.001), (7.5, 0.03), (7.5, 0.001)])
+def test_the_sound_tube_keeps_every_run_inside_e_bar(config, t_c, period):
+    sc = _scenario(config, **{"task.t_c": t_c, "simulation.control_period": period, "synthesis.proposed.alpha_mode": "sound"})
+    result = synthesize(sc, method="proposed")
+    cert = certify(sc, result)
+    assert cert.proved and cert.conditions["actuator"].detail == "proved"
+    assert cert.conditions["start_level"].detail == "proved"
+    runs = _study(sc, result)
+    assert (runs["status"] == "completed").all()
+    assert runs["max_abs_e"].max() <= DEFAULT_E_BAR
+
+
+def test_the_sound_reading_prices_the_task(config):
+    """Where the row binds, the sound reading refuses what the conservative one admits."""
+    sc = _scenario(config, **{"task.t_c": 5.5, "simulation.control_period": 0.05, "synthesis.proposed.alpha_mode": "sound"})
+    with pytest.raises(Exception, match="actuator"):
+        synthesize(sc, method="proposed")
+
+
+def test_the_certificate_recomputes_the_sound_right_hand_side(config):
+    sc = _scenario(config, **{"synthesis.proposed.alpha_mode": "sound"})
+    row = sc.actuator_condition("sound", w_min=0.4)
+    cert = certify(sc, synthesize(sc, method="proposed"))
+    np.testing.assert_allclose(cert.conditions["actuator"].data["rhs"], row.rhs, rtol=0, atol=1e-12)
+    # By hand, axis 2: e_in = 0.9 - 0.03 * sigma(0.9) / 0.4, rhs = sigma(e_in) - d_up.
+    sigma = 2 / math.pi * math.atan(1.5 * math.log(1.9 / 0.1))
+    e_in = 0.9 - 0.03 * sigma / 0.4
+    assert row.rhs[1] == pytest.approx(2 / math.pi * math.atan(1.5 * math.log((1 + e_in) / (1 - e_in))) - 0.152, abs=1e-12)
+
+
+def test_the_paper_run_is_met_not_proved(config):
+    sc = _scenario(config)
+    cert = certify(sc, synthesize(sc, method="proposed"))
+    assert cert.passed and not cert.proved and cert.not_sufficient == ("actuator",)
+    assert cert.to_dict()["proved"] is False
+
+
+def test_the_turning_robot_charges_its_cross_coupling(config):
+    """With ``u3 = 0.05`` over 7.5 s the heading reaches 0.375 rad: ``G = R2(x3)`` has
+    ``G_ii >= cos 0.375`` and ``|G_ij| <= sin 0.375``; a config that claims less coupling is
+    refused, and the sound authority is ``sigma (cos - sin) u_max``."""
+    with pytest.raises(ValueError, match=r"system\.g_off\[0\]: 0 claims more than the omnidirectional model"):
+        _scenario(config, **{"system.u3": 0.05, "system.g_low": [0.93, 0.93]})
+    sc = _scenario(config, **{"system.u3": 0.05, "system.g_low": [0.93, 0.93], "system.g_off": [0.3664, 0.3664],
+                              "simulation.control_period": 0.001})
+    row = sc.actuator_condition("sound", w_min=0.4)
+    sigma = float(saturation_level(0.9, 1.5))
+    np.testing.assert_allclose(row.assumptions["authority"], sigma * (0.93 - 0.3664), rtol=1e-12)
+
+
+def test_premises_that_fail_name_their_key(config):
+    with pytest.raises(SoundPremiseError, match="simulation.control_period"):
+        _scenario(config, **{"synthesis.proposed.alpha_mode": "sound", "simulation.control_period": 0.3,
+                             "simulation.dt": 0.001, "task.t_c": 7.5})
+    with pytest.raises(ValueError, match="synthesis.proposed.delta"):
+        _scenario(config, **{"synthesis.proposed.alpha_mode": "sound", "synthesis.proposed.delta": 0.37,
+                             "task.y0": [1.5, 0.5], "simulation.initial_state": [1.5, 0.5, 0.0]})
+    with pytest.raises(SoundPremiseError, match=r"system\.g_off\[0\]"):
+        condition_for("sound", SystemBounds(f_up=(0, 0), g_up=(1, 1), g_low=(0.5, 0.5), d_up=(0, 0), p2=(0, 0),
+                                            g_off=(0.6, 0.6)), [1.0, 1.0], K=[1.5, 1.5], w_min=0.4)
+
+
+# --------------------------------------------------------------------------- the property
+
+_BOUNDS = SystemBounds(f_up=(0.0, 0.0), g_up=(1.0, 1.0), g_low=(1.0, 1.0), d_up=(0.1, 0.2), p2=(0.0, 0.0))
+
+
+def _tight_tube(seed: int, mode: str, offset: float, hold: float = 0.02, w_min: float = 0.3):
+    """A straight tube (constant centre speed, a constant or linearly shrinking width) whose
+    hull rates are its true rates, with ``t_c`` the shortest multiple of the hold at which
+    ``mode``'s row holds, so the row is nearly active; ``y(0)`` at ``offset`` of ``w(0)``."""
+    rng = np.random.default_rng(seed)
+    a, b = rng.normal(0.0, 2.0, 2), rng.normal(0.0, 2.0, 2)
+    C = a[:, None] + (b - a)[:, None] * np.linspace(0.0, 1.0, 6)
+    w0 = w_min + np.abs(rng.normal(0.0, 0.3, 2))
+    W = w0[:, None] + (w_min - w0)[:, None] * np.linspace(0.0, 1.0, 6) * rng.integers(0, 2)
+    row = condition_for(mode, _BOUNDS, [1.0, 1.0], K=[1.5, 1.5], hold_s=hold, w_min=w_min)
+    # The rates scale with 1 / t_c; at t_c = 1 they are 5 times the control-point steps.
+    need_at_one = row.need(5 * np.abs(np.diff(C, axis=1)).max(axis=1), 5 * np.diff(W, axis=1).min(axis=1))
+    t_c = hold * math.ceil(float(np.max(need_at_one / row.rhs)) / hold)
+    return BernsteinTube(C, W, t_c), C[:, 0] + offset * W[:, 0], hold
+
+
+def _track(tube, y0, hold):
+    controller = PPController((1.5, 1.5), (1.0, 1.0), saturated=True)
+    options = SimulationOptions(dt=0.002, control_period=hold, initial_state=tuple(y0))
+    dists = [Disturbance("outward", bound=_BOUNDS.d_up, m=2),
+             Disturbance("constant", value_=(0.1, -0.2), m=2), Disturbance("constant", value_=(-0.1, 0.2), m=2)]
+    return simulate_batch(tube, controller, options, dists, system=SingleIntegrator(m=2))
+
+
+@settings(max_examples=15, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 2**31 - 1), st.floats(-DEFAULT_E_BAR, DEFAULT_E_BAR))
+def test_tubes_that_meet_the_sound_row_keep_the_worst_case_inside(seed, offset):
+    res = _track(*_tight_tube(seed, "sound", offset))
+    assert res.completed.all()
+    assert float(np.max(res.max_abs_e_steps)) <= DEFAULT_E_BAR
+
+
+def test_the_same_tubes_at_the_conservative_row_lose_the_robot():
+    """The property above has teeth: the same family, timed for the conservative row, exits."""
+    exits = sum(int((~_track(*_tight_tube(seed, "conservative", 0.0)).completed).sum()) for seed in range(6))
+    assert exits >= 6
