@@ -484,6 +484,35 @@ def _positive(value, name: str) -> float:
     return float(value)
 
 
+def _settings(w_min, tol, max_depth, feasibility_tol) -> tuple[float, float, float]:
+    """The certificate's numeric settings, checked (``ValueError`` naming the argument)."""
+    w_min = float(w_min)
+    if not math.isfinite(w_min):
+        raise ValueError(f"w_min: must be finite, got {w_min!r}")
+    tol = _positive(tol, "tol")
+    if isinstance(max_depth, bool) or not isinstance(max_depth, int) or max_depth < 1:
+        raise ValueError(f"max_depth: must be an integer >= 1, got {max_depth!r}")
+    if isinstance(feasibility_tol, bool) or not isinstance(feasibility_tol, (int, float)) \
+            or not math.isfinite(feasibility_tol) or feasibility_tol < 0:
+        raise ValueError(f"feasibility_tol: must be a finite number >= 0, got {feasibility_tol!r}")
+    return w_min, tol, float(feasibility_tol)
+
+
+def _control_points(tube, task: Task) -> tuple[np.ndarray, np.ndarray, float]:
+    """``(C, W, t_c)`` of a tube made for ``task`` (its axes and horizon), finite."""
+    C, W = (np.array(x, dtype=float) for x in tube.bernstein_form())
+    if C.ndim != 2 or C.shape != W.shape:
+        raise ValueError(f"tube: centre {C.shape} and width {W.shape} control points must be (m, d + 1) alike")
+    if not (np.all(np.isfinite(C)) and np.all(np.isfinite(W))):
+        raise ValueError("tube: control points must be finite")
+    if C.shape[0] != task.m:
+        raise ValueError(f"tube has {C.shape[0]} output axes, the task has {task.m}")
+    t_c = float(tube.t_c)
+    if not math.isclose(t_c, float(task.t_c), rel_tol=1e-12, abs_tol=0.0):
+        raise ValueError(f"tube t_c = {t_c} differs from task t_c = {task.t_c}")
+    return C, W, t_c
+
+
 def certify(tube, task: Task, *, w_min: float, u_max, alpha, beta, tol: float = 1e-4, max_depth: int = 30,
             feasibility_tol: float = 1e-6, stages=None, sound: Mapping | None = None) -> Certificate:
     """Prove or refute every condition (module docstring) for all ``t in [0, t_c]``.
@@ -497,27 +526,9 @@ def certify(tube, task: Task, *, w_min: float, u_max, alpha, beta, tol: float = 
     actuator reading instead of ``alpha`` (docs/design.md section 15) and its start premise
     ``|y(0) - c(0)| <= e_bar w(0)``; only then can the actuator row say ``proved``.
     """
-    w_min = float(w_min)
-    if not math.isfinite(w_min):
-        raise ValueError(f"w_min: must be finite, got {w_min!r}")
-    tol = _positive(tol, "tol")
-    if isinstance(max_depth, bool) or not isinstance(max_depth, int) or max_depth < 1:
-        raise ValueError(f"max_depth: must be an integer >= 1, got {max_depth!r}")
-    if isinstance(feasibility_tol, bool) or not isinstance(feasibility_tol, (int, float)) \
-            or not math.isfinite(feasibility_tol) or feasibility_tol < 0:
-        raise ValueError(f"feasibility_tol: must be a finite number >= 0, got {feasibility_tol!r}")
-    feasibility_tol = float(feasibility_tol)
-    C, W = (np.array(x, dtype=float) for x in tube.bernstein_form())
-    if C.ndim != 2 or C.shape != W.shape:
-        raise ValueError(f"tube: centre {C.shape} and width {W.shape} control points must be (m, d + 1) alike")
-    if not (np.all(np.isfinite(C)) and np.all(np.isfinite(W))):
-        raise ValueError("tube: control points must be finite")
+    w_min, tol, feasibility_tol = _settings(w_min, tol, max_depth, feasibility_tol)
+    C, W, t_c = _control_points(tube, task)
     m = C.shape[0]
-    if m != task.m:
-        raise ValueError(f"tube has {m} output axes, the task has {task.m}")
-    t_c = float(tube.t_c)
-    if not math.isclose(t_c, float(task.t_c), rel_tol=1e-12, abs_tol=0.0):
-        raise ValueError(f"tube t_c = {t_c} differs from task t_c = {task.t_c}")
     u_max = as_axis_vector(u_max, "u_max", m)
     alpha = as_axis_vector(alpha, "alpha", m)
     beta = as_axis_vector(beta, "beta", m)

@@ -225,7 +225,7 @@ def sufficient_section(*, tube: Mapping, certificate: Mapping, runs: pd.DataFram
                   f"- right-hand side per axis: {_fmts(act['rhs'])} (the paper's reading: g_up + g_low times u_max minus beta);"]
     lines += [f"- certificate: {_verdict(certificate)}; actuator row {act['detail']}, margin {act['worst']:.4g} "
               f"(certified lower bound {act['lower_bound']:.4g}).", "",
-              "| tube | PPC | status | max\|u\|/u_max | " + " | ".join(f"int {i}^2 dt" for i in _inputs(runs))
+              "| tube | PPC | status | max\\|u\\|/u_max | " + " | ".join(f"int {i}^2 dt" for i in _inputs(runs))
               + " | total | against the limit |", "|---|---|---|---:|" + "---:|" * (len(_inputs(runs)) + 2)]
     for label, tube_name, law in (("proposed", "paper's reading", "unsaturated"), ("proposed-saturated", "paper's reading", "saturated"),
                                   ("proposed-sound", "sufficient row", "unsaturated"),

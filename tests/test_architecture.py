@@ -8,6 +8,7 @@ importing or running them loads neither CasADi nor Z3.
 
 from __future__ import annotations
 
+import ast
 import re
 import shutil
 import subprocess
@@ -18,7 +19,19 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 LINT_IMPORTS = Path(sys.executable).with_name("lint-imports")
-MAX_MODULE_LINES = 510  # "about 500 lines"
+MAX_FUNCTION_LINES = 60
+#: The functions above the limit (docs/design.md section 6), each at its length today.
+LONG_FUNCTIONS = {
+    "stt/certificate.py:certify": 68,
+    "stt/population_claims.py:claims": 71,
+    "stt/population_claims.py:report_markdown": 63,
+    "stt/population_study.py:run_environment": 64,
+    "stt/robustness.py:run_study": 85,
+    "stt/simulator.py:simulate_batch": 214,
+    "stt/synthesis.py:__init__": 139,
+    "stt/synthesis.py:solve": 96,
+    "stt/synthesis_adaptive.py:synthesize_adaptive": 75,
+}
 
 
 def _lint(cwd: Path, pythonpath: Path | None = None) -> subprocess.CompletedProcess:
@@ -79,10 +92,24 @@ stt.simulate(scenario, {str(tmp_path / 'das.json')!r})
     assert not {m for m in loaded if m.split(".")[0] in ("casadi", "z3") or m in ("stt.synthesis", "stt.baseline")}
 
 
-def test_no_module_is_long():
-    long = {str(p.relative_to(REPO)): n for p in (REPO / "stt").rglob("*.py")
-            if (n := len(p.read_text().splitlines())) > MAX_MODULE_LINES}
+def _function_lengths() -> dict[str, int]:
+    out = {}
+    for path in (REPO / "stt").rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                out[f"{path.relative_to(REPO)}:{node.name}"] = node.end_lineno - node.lineno + 1
+    return out
+
+
+def test_functions_are_short():
+    """Modules are split by what they are for, not by size; functions stay short: at most
+    MAX_FUNCTION_LINES lines, but for the exceptions docs/design.md names (section 6), each
+    held to its length today so that it can only shrink."""
+    long = {name: n for name, n in _function_lengths().items()
+            if n > LONG_FUNCTIONS.get(name, MAX_FUNCTION_LINES)}
     assert not long, long
+    design = (REPO / "docs" / "design.md").read_text()
+    assert all(name.split(":")[1] in design for name in LONG_FUNCTIONS)
 
 
 def test_the_readme_example_runs(tmp_path, monkeypatch):
