@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["ALPHA_MODES", "SUFFICIENT_MODES", "DEFAULT_E_BAR", "ActuatorCondition", "SoundPremiseError",
+__all__ = ["ALPHA_MODES", "SUFFICIENT_MODES", "DEFAULT_E_BAR", "SOUND_KEYS", "ActuatorCondition", "SoundPremiseError",
            "saturation_level", "condition_for", "sound_reading"]
 
 ALPHA_MODES = ("paper", "conservative", "sound")
@@ -45,6 +45,11 @@ ALPHA_MODES = ("paper", "conservative", "sound")
 SUFFICIENT_MODES = ("sound",)
 #: ``controller.e_bar`` when the config gives none: the invariant level of ``|e|``.
 DEFAULT_E_BAR = 0.9
+#: What the sound reading reads besides the bounds and ``u_max``: the saturated law's gains,
+#: ``e_bar``, the control period, and the initial state from which the system model derives
+#: ``system.g_off`` when the config gives none. Only a sound tube's synthesis and certificate
+#: depend on them.
+SOUND_KEYS = ("controller.K", "controller.e_bar", "simulation.control_period", "simulation.initial_state")
 
 
 class SoundPremiseError(ValueError):
@@ -132,7 +137,10 @@ def sound_reading(bounds, u_max, *, K, e_bar, hold_s: float, w_min: float) -> di
     if hold_s < 0 or not math.isfinite(hold_s):
         raise SoundPremiseError(f"simulation.control_period: must be >= 0, got {hold_s!r}")
     g_low, g_up = np.array(bounds.g_low), np.array(bounds.g_up)
-    g_off = np.array(getattr(bounds, "g_off", np.zeros_like(g_low)))
+    if getattr(bounds, "g_off", None) is None:
+        raise SoundPremiseError("system.g_off: the cross-coupling of the input gain is unknown: give it, or the system "
+                                "model and simulation.initial_state to derive it")
+    g_off = np.array(bounds.g_off)
     sigma_bar = saturation_level(e_bar, K)
     leak = _leak(g_off, sigma_bar, u_max)
     authority = g_low * sigma_bar * u_max - leak

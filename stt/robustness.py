@@ -271,6 +271,23 @@ def _sort(df: pd.DataFrame) -> pd.DataFrame:
     return df.loc[idx].reset_index(drop=True)
 
 
+def _not_built(variant, mode, synthesis, task, bounds, sim, n, seed, hold_s, tube_cols=None) -> pd.DataFrame:
+    """The summary rows of a tube that was not built (infeasible, or a reading the task cannot
+    take): every disturbance kind and hold time with no run, and empty tube columns."""
+    tube_cols = dict(tube_cols or {"t_c": task.t_c})
+    rows = _disturbance_set(bounds.d_up, n=n, seed=seed, holds=hold_times(sim, hold_s), m=task.m, outward=True, corners=True)
+    empty = pd.DataFrame({"kind": [r[1] for r in rows], "hold_s": pd.array([r[2] for r in rows], dtype="Float64")})
+    s = empty.drop_duplicates().reset_index(drop=True)
+    s = s.assign(variant=variant, alpha_mode=mode, runs=0, exits=0, first_exit_t=None, worst_max_abs_e=None,
+                 worst_u_ratio=None)
+    for col in ("cdot_max", "wdot_min", "margin"):
+        for i in range(task.m):
+            tube_cols[f"{col}_y{i + 1}"] = None
+    tube_cols["margin_lower_bound"] = None
+    tube_cols["margin_conservative"] = None
+    return s.assign(synthesis=synthesis, **tube_cols)
+
+
 def run_study(scenario, *, alpha_modes: Sequence[str] | None = None,
               variants: Mapping[str, Mapping[str, Any]] | None = None, n: int | None = None, seed: int | None = None,
               hold_s=None) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -309,30 +326,25 @@ def run_study(scenario, *, alpha_modes: Sequence[str] | None = None,
         u_max = np.array(variant_scenario.require("u_max"))
         conservative = variant_scenario.actuator_condition("conservative", w_min=0.0)
         for mode in alpha_modes:
-            mode_scenario = Scenario.from_config(apply(base, {"synthesis.proposed.alpha_mode": mode}))
-            condition = mode_scenario.actuator_condition(mode, w_min=mode_scenario.options_for("proposed").w_min)
-            alpha, beta = condition.alpha, condition.beta
             tube_cols: dict[str, Any] = {"t_c": task.t_c}
+            try:
+                mode_scenario = Scenario.from_config(apply(base, {"synthesis.proposed.alpha_mode": mode}))
+                condition = mode_scenario.actuator_condition(mode, w_min=mode_scenario.options_for("proposed").w_min)
+            except ValueError as exc:  # a reading this task cannot take (sound for a cascade, a premise)
+                for i in range(task.m):
+                    tube_cols.update({f"u_max_u{i + 1}": u_max[i], f"alpha_y{i + 1}": None, f"beta_y{i + 1}": None})
+                summaries.append(_not_built(variant, mode, f"not built ({exc})", task, bounds, sim, n, seed, hold_s,
+                                            tube_cols))
+                continue
             for i in range(task.m):
                 tube_cols[f"u_max_u{i + 1}"] = u_max[i]
-                tube_cols[f"alpha_y{i + 1}"] = alpha[i]
-                tube_cols[f"beta_y{i + 1}"] = beta[i]
+                tube_cols[f"alpha_y{i + 1}"] = condition.alpha[i]
+                tube_cols[f"beta_y{i + 1}"] = condition.beta[i]
             try:
                 result = proposed.synthesize(mode_scenario)
             except SynthesisError as exc:
-                synthesis = f"infeasible ({exc.status})"
-                rows = _disturbance_set(bounds.d_up, n=n, seed=seed, holds=hold_times(sim, hold_s), m=task.m,
-                                        outward=True, corners=True)
-                empty = pd.DataFrame({"kind": [r[1] for r in rows], "hold_s": pd.array([r[2] for r in rows], dtype="Float64")})
-                s = empty.drop_duplicates().reset_index(drop=True)
-                s = s.assign(variant=variant, alpha_mode=mode, runs=0, exits=0, first_exit_t=None,
-                             worst_max_abs_e=None, worst_u_ratio=None)
-                for col in ("cdot_max", "wdot_min", "margin"):
-                    for i in range(task.m):
-                        tube_cols[f"{col}_y{i + 1}"] = None
-                tube_cols["margin_lower_bound"] = None
-                tube_cols["margin_conservative"] = None
-                summaries.append(s.assign(synthesis=synthesis, **tube_cols))
+                summaries.append(_not_built(variant, mode, f"infeasible ({exc.status})", task, bounds, sim, n, seed, hold_s,
+                                            tube_cols))
                 continue
             margins = tube_margins(result.tube, condition=condition, conservative=conservative)
             for col in ("cdot_max", "wdot_min", "margin"):

@@ -23,20 +23,20 @@ from typing import Any, Mapping
 import numpy as np
 
 from . import methods
-from .actuator import ActuatorCondition, condition_for
+from .actuator import SOUND_KEYS, ActuatorCondition, condition_for
 from .control import PPController
 from .simulator import SimulationOptions
 from .stage_bounds import STAGE_KEYS
 from .systems import check_bounds, model_from_section
 from .task import SystemBounds, Task, as_axis_vector, system_bounds_from_config, task_from_config
 
-__all__ = ["Scenario", "SIMULATION_KEYS", "CERTIFICATE_KEYS", "CASCADE_KEYS"]
+__all__ = ["Scenario", "SIMULATION_KEYS", "CERTIFICATE_KEYS", "CASCADE_KEYS", "SOUND_KEYS"]
 
 #: What a simulation reads (and its MCAP log records): the system model, not its bounds.
 SIMULATION_KEYS = ("task", "system.model", "system.u3", "controller", "simulation")
-#: What a certificate reads besides the tube (whose ``method`` block gives ``w_min`` and ``alpha_mode``);
-#: the gains, ``e_bar`` and the control period enter the sound actuator reading only (:mod:`stt.actuator`).
-CERTIFICATE_KEYS = ("task", "system", "controller.u_max", "controller.K", "controller.e_bar", "simulation.control_period")
+#: What a certificate reads besides the tube (whose ``method`` block gives ``w_min`` and ``alpha_mode``).
+CERTIFICATE_KEYS = ("task", "system", "controller.u_max")
+
 #: What the conditions of stages 2..N read besides, for an N-th order cascade only (a rule
 #: of a first-order run does not depend on them): the certificate, and the proposed method
 #: (its ``cascade_reads``).
@@ -49,6 +49,17 @@ _SECTIONS = {
     "controller": "controller (K, u_max)",
     "simulation": "simulation",
 }
+
+
+def _with_model_coupling(bounds, system, cfg: Mapping[str, Any], task: Task):
+    """``bounds`` with ``g_off`` derived by the system model over the run when the config
+    gives none (it needs ``simulation.initial_state``; otherwise ``g_off`` stays unknown)."""
+    x0 = (cfg.get("simulation") or {}).get("initial_state")
+    if bounds is None or bounds.g_off is not None or system is None or x0 is None:
+        return bounds
+    if len(x0) != system.n_state:
+        return bounds  # refused, naming the key, by Scenario._check
+    return replace(bounds, g_off=tuple(system.bounds(x0=x0, t_c=task.t_c).g_off))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -81,6 +92,7 @@ class Scenario:
         system_section = cfg.get("system") or {}
         system = model_from_section(system_section, m) if "model" in system_section else None
         bounds = system_bounds_from_config(cfg, m) if "f_up" in system_section else None
+        bounds = _with_model_coupling(bounds, system, cfg, task)
         ctrl = cfg.get("controller") or {}
         u_max = tuple(as_axis_vector(ctrl["u_max"], "controller.u_max", m)) if "u_max" in ctrl else None
         controller, stage_limits = None, None

@@ -258,14 +258,13 @@ class SystemBounds:
     d_up: tuple[float, ...]
     p2: tuple[float, ...]
     #: ``sum_{j != i} |G_ij| <= g_off,i``: the cross-coupling the sound actuator reading
-    #: (:mod:`stt.actuator`) charges against each axis's authority; zero for a diagonal ``G``.
+    #: (:mod:`stt.actuator`) charges against each axis's authority; ``None`` when neither the
+    #: config nor the system model gave it (:class:`stt.scenario.Scenario` derives it).
     g_off: tuple[float, ...] | None = None
 
     def __post_init__(self):
         m = len(_finite_vector(self.f_up, "system.f_up"))
-        if self.g_off is None:
-            object.__setattr__(self, "g_off", (0.0,) * m)
-        for name in ("f_up", "g_up", "g_low", "d_up", "p2", "g_off"):
+        for name in ("f_up", "g_up", "g_low", "d_up", "p2") + (("g_off",) if self.g_off is not None else ()):
             vec = _finite_vector(getattr(self, name), f"system.{name}", length=m)
             if any(v < 0 for v in vec):
                 raise ValueError(f"system.{name}: must be >= 0, got {list(vec)}")

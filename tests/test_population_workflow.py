@@ -87,7 +87,8 @@ def test_an_environment_reruns_alone_as_an_ordinary_config(small):
     env = doc["worst"]["C1 proposed"][0]["env"] if doc["worst"]["C1 proposed"] else "e0000"
     proc = snakemake(work, "-n", "--configfile", f"results/populations/small/envs/{env}/config.yaml")
     assert f"results/population-small-{env}/tubes/proposed.json" in proc.stdout
-    assert job_counts(proc).get("synthesize") == 2
+    assert f"results/population-small-{env}/tubes/proposed-sound.json" in proc.stdout  # the sufficient tube
+    assert job_counts(proc).get("synthesize") == 3
 
 
 def test_c1_conservative_alpha_stays_within_u_max_wherever_it_is_feasible(small):

@@ -160,7 +160,7 @@ def test_study_table_is_deterministic_and_reports_infeasible_modes(config, tmp_p
     assert (tmp_path / "ra.csv").read_text() == (tmp_path / "rb.csv").read_text()
     assert "nan" not in text.lower() and "-0.000000" not in text
     summary = pd.read_csv(tmp_path / "a.csv")
-    assert set(summary["alpha_mode"]) == {"paper", "conservative"}
+    assert set(summary["alpha_mode"]) == {"paper", "conservative", "sound"}
     default = summary[summary["variant"] == "default"]
     assert (default["synthesis"] == "ok").all() and (default["exits"] == 0).all()
     assert (default["worst_u_ratio"] <= 1.0).all() and (default["margin_y1"] >= 0).all()
@@ -170,5 +170,8 @@ def test_study_table_is_deterministic_and_reports_infeasible_modes(config, tmp_p
     assert lines[0].startswith("## Robustness") and any(line.startswith("| default | paper |") for line in lines)
     assert any("no tube: synthesis infeasible" in line for line in lines)  # fast t_c=4, conservative
     claims = robustness_claims(summary)
-    assert [c["holds"] for c in claims[:2]] == [True, True] and all("0 exits" in c["measured"] for c in claims[:2])
-    assert len(claims) == 4 and all(c["claim"].startswith("feasibility condition") for c in claims[2:])
+    assert [c["holds"] for c in claims[:3]] == [True] * 3 and all("0 exits" in c["measured"] for c in claims[:3])
+    assert len(claims) == 6 and all(c["claim"].startswith("feasibility condition") for c in claims[3:])
+    # The paper's reading meets its row on the fast task and loses the robot; the sound one refuses the task.
+    by_mode = {c["claim"].split("alpha mode ")[1].split(")")[0]: c for c in claims[3:]}
+    assert not by_mode["paper"]["holds"] and by_mode["sound"]["holds"]

@@ -97,8 +97,10 @@ def test_the_turning_robot_charges_its_cross_coupling(config):
     """With ``u3 = 0.05`` over 7.5 s the heading reaches 0.375 rad: ``G = R2(x3)`` has
     ``G_ii >= cos 0.375`` and ``|G_ij| <= sin 0.375``; a config that claims less coupling is
     refused, and the sound authority is ``sigma (cos - sin) u_max``."""
-    with pytest.raises(ValueError, match=r"system\.g_off\[0\]: 0 claims more than the omnidirectional model"):
-        _scenario(config, **{"system.u3": 0.05, "system.g_low": [0.93, 0.93]})
+    with pytest.raises(ValueError, match=r"system\.g_off\[0\]: 0.1 claims more than the omnidirectional model"):
+        _scenario(config, **{"system.u3": 0.05, "system.g_low": [0.93, 0.93], "system.g_off": [0.1, 0.1]})
+    derived = _scenario(config, **{"system.u3": 0.05, "system.g_low": [0.93, 0.93], "simulation.control_period": 0.001})
+    assert derived.bounds.g_off == pytest.approx((math.sin(0.375), math.sin(0.375)), abs=1e-15)
     sc = _scenario(config, **{"system.u3": 0.05, "system.g_low": [0.93, 0.93], "system.g_off": [0.3664, 0.3664],
                               "simulation.control_period": 0.001})
     row = sc.actuator_condition("sound", w_min=0.4)

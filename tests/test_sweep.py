@@ -271,7 +271,8 @@ def test_slurm_profile_dry_run_plans_the_sweep(tmp_path):
         resources = next(line for line in job.splitlines() if line.strip().startswith("resources:"))
         assert "runtime=30" in resources and "mem_mb=3000" in resources and "cpus_per_task=1" in resources
     paper = job_counts(snakemake(work, "-n", "--profile", "profiles/slurm", env=env))
-    assert paper.get("claim_robustness") == 1 and paper.get("synthesize") == 2
+    # proposed, das and the sufficient tube (proposed-sound)
+    assert paper.get("claim_robustness") == 1 and paper.get("synthesize") == 3
 
 
 @pytest.mark.workflow

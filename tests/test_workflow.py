@@ -6,6 +6,7 @@ Runs snakemake in a subprocess (as a user would), so these are the slowest tests
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 from pathlib import Path
 
@@ -115,10 +116,16 @@ def _override(work: Path, name: str, change) -> Path:
 
 
 def test_changing_the_gain_reruns_simulation_not_synthesis(paper_run):
+    """The paper's reading does not depend on K; the sufficient tube does (its row is the
+    saturated law's authority), so only it is synthesized and certified again."""
     path = _override(paper_run, "gain", lambda c: c["controller"].update(K=[2.0, 2.0]))
-    rules = planned_rules(snakemake(paper_run, "-n", "-j2", "--configfile", str(path)))
+    proc = snakemake(paper_run, "-n", "-j2", "--configfile", str(path))
+    rules = planned_rules(proc)
     assert {"simulate", "simulate_saturated", "effort_table", "figures"} <= rules
-    assert "synthesize" not in rules and "certify" not in rules and "effort_limit" not in rules
+    assert "effort_limit" not in rules
+    for rule in ("synthesize", "certify"):
+        jobs = re.findall(rf"rule {rule}:\n(?:.*\n)*?\s+wildcards: method=(\S+)", proc.stdout)
+        assert jobs == ["proposed-sound"], (rule, jobs)
 
 
 def test_changing_an_obstacle_reruns_everything(paper_run):

@@ -21,7 +21,7 @@ PACKAGE = Path(__file__).resolve().parents[2] / "stt"
 #: Navigation section -> modules of ``stt`` documented in it.
 MODULES = {
     "API": ["api", "scenario", "methods"],
-    "Problem": ["task", "config", "options", "overrides", "bernstein", "tube"],
+    "Problem": ["task", "config", "options", "overrides", "bernstein", "tube", "actuator"],
     "Synthesis": ["synthesis", "synthesis_parts", "synthesis_adaptive", "avoidance", "baseline", "certificate", "separation", "recovery"],
     "Simulation": ["systems", "disturbance", "control", "simulator", "records", "robustness", "replay"],
     "N-th order": ["backstepping", "stage_bounds", "synthesis_stages", "certificate_stages"],

@@ -14,6 +14,7 @@ naming the stage's group (``stage:<i>``).
 from __future__ import annotations
 
 from ..options import ProposedOptions
+from ..actuator import SOUND_KEYS
 from ..stage_bounds import STAGE_KEYS
 from .registry import MethodResult
 
@@ -23,13 +24,19 @@ __all__ = ["METHOD", "ProposedMethod"]
 class ProposedMethod:
     name = "proposed"
     options_type = ProposedOptions
-    #: ``controller.K``, ``controller.e_bar`` and ``simulation.control_period`` enter the row of
-    #: ``alpha_mode: sound`` only (:mod:`stt.actuator`).
-    reads = ("task", "system", "controller.u_max", "controller.K", "controller.e_bar", "simulation.control_period",
-             "synthesis.proposed")
+    reads = ("task", "system", "controller.u_max", "synthesis.proposed")
     #: Read besides for an N-th order cascade: the rows of stages 2..N.
     cascade_reads = STAGE_KEYS
     section_schema = None
+
+    def reads_for(self, config) -> tuple[str, ...]:
+        """The keys the synthesis reads for ``config``: :attr:`reads`, the cascade's rows for an
+        N-th order model, and the sound actuator reading's inputs (:data:`stt.actuator.SOUND_KEYS`)
+        for ``alpha_mode: sound``."""
+        keys = self.reads + (self.cascade_reads if (config.get("controller") or {}).get("stages") else ())
+        if ((config.get("synthesis") or {}).get("proposed") or {}).get("alpha_mode") == "sound":
+            keys += SOUND_KEYS
+        return keys
 
     def check(self, options: ProposedOptions, task) -> None:
         if options.sample_dt > task.t_c:

@@ -5,7 +5,7 @@
 from stt import methods
 from stt.config import ConfigError, validate_config
 from stt.overrides import apply, canonical, subset
-from stt.scenario import CASCADE_KEYS, CERTIFICATE_KEYS, SIMULATION_KEYS
+from stt.scenario import CASCADE_KEYS, CERTIFICATE_KEYS, SIMULATION_KEYS, SOUND_KEYS
 
 try:
     config = validate_config(config, source="config (config/config.yaml and overrides)")
@@ -53,13 +53,17 @@ def synthesis_params(method):
     `cascade_reads`), with a variant's overrides."""
     base, changes = VARIANTS.get(method, (method, {}))
     impl = methods.get(base)
-    cfg = subset(config, tuple(impl.reads) + (tuple(getattr(impl, "cascade_reads", ())) if CASCADE else ()))
-    return canonical(apply(cfg, changes))
+    full = apply(config, changes)
+    reads = impl.reads_for(full) if hasattr(impl, "reads_for") else impl.reads
+    return subset(full, tuple(reads))
 
 
-def certificate_params():
-    """The certificate's inputs besides the tube (whose `method` block gives w_min and alpha_mode)."""
-    return subset(config, CERTIFICATE_KEYS + (CASCADE_KEYS if CASCADE else ()))
+def certificate_params(method):
+    """The certificate's inputs besides the tube (whose `method` block gives w_min and alpha_mode);
+    a sound tube's also the inputs of its actuator reading."""
+    base, changes = VARIANTS.get(method, (method, {}))
+    sound = apply(config, changes)["synthesis"].get(base, {}).get("alpha_mode") == "sound"
+    return subset(config, CERTIFICATE_KEYS + (CASCADE_KEYS if CASCADE else ()) + (SOUND_KEYS if sound else ()))
 
 
 def simulation_params():

@@ -22,7 +22,7 @@ rule certify:
     output:
         certificate=f"{RESULTS}/certificates/{{method}}.json",
     params:
-        cfg=certificate_params(),
+        cfg=lambda wc: certificate_params(wc.method),
     conda:
         "../envs/stt.yaml"
     log:
