@@ -36,10 +36,21 @@ def load_scenario(source, *, overrides: Mapping[str, Any] | None = None) -> Scen
     from .overrides import apply
 
     if isinstance(source, Mapping):
-        cfg = validate_config(apply(source, overrides or {}))
-    else:
-        cfg = load_config(source, overrides=overrides)
-    return Scenario.from_config(cfg)
+        return Scenario.from_config(validate_config(apply(source, overrides or {})))
+    return replace(Scenario.from_config(load_config(source, overrides=overrides)), source=str(source))
+
+
+def _check_out(out, scenario: Scenario | None = None, *inputs) -> None:
+    """The command line's output rule (:func:`stt.inputs.check_outputs`): ``out`` may not be
+    a directory, a device, the scenario's config file or an input file."""
+    from .inputs import check_outputs
+
+    if out is None:
+        return
+    named = {f"input {i + 1}": p for i, p in enumerate(inputs) if isinstance(p, (str, Path))}
+    if scenario is not None:
+        named["config"] = scenario.source
+    check_outputs({"out": out}, named)
 
 
 def _method_block(name: str, scenario: Scenario) -> dict:
@@ -55,6 +66,7 @@ def synthesize(scenario: Scenario, *, method: str, out=None) -> MethodResult:
     gives a byte-identical tube.
     """
     impl = methods.get(method)
+    _check_out(out, scenario)
     result = impl.synthesize(scenario)
     stats = dict(result.stats)
     timings = {k: v for k, v in stats.items() if k.endswith("_time_s")}
@@ -92,6 +104,7 @@ def certify(scenario: Scenario, tube, *, method: str | None = None, out=None):
     from .certificate import certify as certify_tube
     from .certificate import save_certificate
 
+    _check_out(out, scenario, tube)
     record = _as_result(tube)
     where = tube if not isinstance(tube, MethodResult) else "the tube"
     block = record.method
@@ -131,6 +144,7 @@ def simulate(scenario: Scenario, tube, *, saturated: bool = False, method: str |
     Returns the :class:`~stt.records.SimulationLog`."""
     from .simulator import simulate as run
 
+    _check_out(out, scenario, tube)
     record = _as_result(tube)
     the_tube = record.tube
     _check_tube_for_task(the_tube, scenario.task, source="the tube" if isinstance(tube, MethodResult) else tube)
@@ -149,14 +163,17 @@ def simulate(scenario: Scenario, tube, *, saturated: bool = False, method: str |
 def tabulate(logs: Mapping[str, Any], *, csv=None, tex=None):
     """The effort table (:mod:`stt.effort`) of the MCAP logs ``{label: path}``; with ``csv``
     and ``tex``, also the CSV and the paper's LaTeX table (columns in the order of
-    ``logs``), all or nothing: both are computed before the first is written. Returns the
-    DataFrame."""
+    ``logs``), all or nothing: both are computed before the first is written. A log given
+    twice (under two labels, or as a link) is refused. Returns the DataFrame."""
     import contextlib
 
     from .atomic import atomic_path
     from .effort import effort_csv_text, effort_table
+    from .inputs import check_outputs, distinct_inputs
     from .report import table_tex
 
+    distinct_inputs({f"log {k}": v for k, v in logs.items()})
+    check_outputs({"csv": csv, "tex": tex}, {f"log {k}": v for k, v in logs.items()})
     table = effort_table({k: str(Path(v)) for k, v in logs.items()})
     texts = {}
     if csv is not None:

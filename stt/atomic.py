@@ -49,8 +49,12 @@ def atomic_path(path, *, suffix: str | None = None) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; on success it replaces ``path``, on error it is removed.
 
     The temporary is named after its writer (host and process id), so that the next write
-    of ``path`` removes what a killed writer left behind.
+    of ``path`` removes what a killed writer left behind. A ``path`` that is a directory or
+    exists and is not a regular file (a device, a FIFO) is refused, never replaced.
     """
+    from .inputs import check_output_path
+
+    check_output_path(path)
     dest = Path(path)
     dest.parent.mkdir(parents=True, exist_ok=True)
     remove_stale_temporaries(dest)

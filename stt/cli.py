@@ -16,9 +16,12 @@ from pathlib import Path
 from . import methods
 from .config import ConfigError
 from .errors import LogError, SynthesisError
-from .inputs import InputError, check_outputs
+from .inputs import InputError, check_outputs, distinct_inputs
 
 __all__ = ["main"]
+
+METHOD_HELP = (f"proposed: the paper's NLP; das: the Das et al. Z3 baseline; or one that a module named in "
+               f"{methods.PLUGINS_ENV} registers")
 
 
 def _scenario(args):
@@ -27,9 +30,20 @@ def _scenario(args):
     return load_scenario(args.config)
 
 
+def _check_method(name) -> None:
+    """Refuse an unregistered ``--method`` with the registered ones (plugins load here, not
+    when the parser is built, so ``--help`` and ``compare`` never run a plugin)."""
+    if name is not None:
+        try:
+            methods.get(name)
+        except methods.UnknownMethod as exc:
+            raise InputError("--method", str(exc)) from None
+
+
 def _cmd_synthesize(args) -> int:
     from .api import synthesize
 
+    _check_method(args.method)
     check_outputs({"--out": args.out}, {"--config": args.config})
     stats = synthesize(_scenario(args), method=args.method, out=args.out).stats
     keys = ("status", "iterations", "solve_time_s", "n_constraints")
@@ -40,6 +54,7 @@ def _cmd_synthesize(args) -> int:
 def _cmd_verify(args) -> int:
     from .api import certify
 
+    _check_method(args.method)
     check_outputs({"--out": args.out}, {"--config": args.config, "--tube": args.tube})
     cert = certify(_scenario(args), args.tube, method=args.method, out=args.out)
     for name, cond in cert.conditions.items():
@@ -80,19 +95,11 @@ def _parse_logs(items) -> dict:
     return logs
 
 
-def _distinct_logs(paths) -> None:
-    from .inputs import same_file
-
-    for i, a in enumerate(paths):
-        for b in paths[i + 1 :]:
-            if same_file(Path(a), Path(b)):
-                raise InputError(b, f"the same log is given twice ({a} and {b})")
-
-
 def _cmd_table(args) -> int:
     from .api import tabulate
 
     logs = _parse_logs(args.logs)
+    distinct_inputs({f"log {k}": v for k, v in logs.items()})
     check_outputs({"--csv": args.csv, "--tex": args.tex}, {f"log {k}": v for k, v in logs.items()})
     table = tabulate(logs, csv=args.csv, tex=args.tex)
     print(table.to_string(index=False, na_rep=""))
@@ -102,7 +109,7 @@ def _cmd_table(args) -> int:
 def _cmd_compare(args) -> int:
     from .compare import compare_logs, format_comparison
 
-    _distinct_logs(args.logs)
+    distinct_inputs({f"log {i + 1}": p for i, p in enumerate(args.logs)})
     result = compare_logs(args.logs)
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
@@ -116,8 +123,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("synthesize", help="synthesize a tube (stt-tube/1 JSON)", description="Synthesize a tube for the config's task.")
     p.add_argument("--config", required=True, help="YAML config (see config/config.yaml)")
-    p.add_argument("--method", required=True, choices=methods.names(),
-                   help="a registered tube method (proposed: the paper's NLP; das: the Das et al. Z3 baseline)")
+    p.add_argument("--method", required=True,
+                   help=f"a registered tube method ({METHOD_HELP})")
     p.add_argument("--out", required=True, help="tube JSON to write")
     p.set_defaults(func=_cmd_synthesize)
 
@@ -125,8 +132,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", required=True)
     p.add_argument("--tube", required=True, help="stt-tube/1 JSON")
     p.add_argument("--out", required=True, help="certificate JSON to write")
-    p.add_argument("--method", choices=methods.names(),
-                   help="certify with this method's width bound and actuator reading (for a tube file without a method block)")
+    p.add_argument("--method", help="certify with this method's width bound and actuator reading (for a tube file "
+                                    f"without a method block; {METHOD_HELP})")
     p.set_defaults(func=_cmd_verify)
 
     p = sub.add_parser("simulate", help="track a tube with the PPC and write an MCAP log", description="Simulate the PPC on the config's system model (system.model).")

@@ -29,6 +29,8 @@ from typing import Any, Mapping
 import jsonschema
 import yaml
 
+from .names import NAME_MAX, NAME_PATTERN, check_name, name_problem
+
 __all__ = ["ConfigError", "load_config", "validate_config", "schema", "key_path", "defaults"]
 
 
@@ -46,6 +48,9 @@ def schema() -> dict:
     from . import methods
 
     doc = copy.deepcopy(_parsed_schema())
+    props = doc["properties"]
+    for node in (props["run"], props["sweep"]["properties"]["name"], props["population"]["properties"]["name"]):
+        node.update(pattern=NAME_PATTERN, maxLength=NAME_MAX)
     names = list(methods.names())
     doc["properties"]["methods"]["items"]["enum"] = names
     doc["properties"]["sweep"]["properties"]["methods"]["items"]["enum"] = names
@@ -113,6 +118,12 @@ def _non_finite(obj, parts=()):
     return None
 
 
+#: Config keys whose value becomes a directory name (:mod:`stt.names`).
+NAME_KEYS = ("run", "sweep.name", "population.name")
+#: Run names that another output directory takes.
+RESERVED_RUNS = {"sweeps": "the sweeps' outputs (results/sweeps/)", "populations": "the populations' outputs (results/populations/)"}
+
+
 def _describe(error: jsonschema.ValidationError) -> str:
     where = key_path(error.absolute_path)
     if error.validator == "additionalProperties":
@@ -122,9 +133,8 @@ def _describe(error: jsonschema.ValidationError) -> str:
     if error.validator == "required":
         missing = [r for r in error.validator_value if r not in error.instance]
         return f"{key_path(list(error.absolute_path) + [missing[0]])}: required key is missing"
-    if error.validator == "pattern" and where == "run":
-        return (f"run: {error.instance!r} is not a plain name: use letters, digits, '_', '-' and '.', "
-                "not starting with '.' (no '.', '..' or path separators)")
+    if where in NAME_KEYS and name_problem(error.instance) is not None:
+        return f"{where}: {name_problem(error.instance)}"
     if error.validator == "oneOf" and where.startswith("task.obstacles"):
         return f"{where}: an obstacle needs either lower and upper (a box) or A and b (a polytope)"
     return f"{where}: {error.message}"
@@ -136,10 +146,16 @@ def validate_config(config: Mapping[str, Any], *, source: str = "config") -> dic
     Raises :class:`ConfigError` naming the first offending key.
     """
     cfg = copy.deepcopy(dict(config))
+    if isinstance(cfg.get("run"), int) and not isinstance(cfg["run"], bool):
+        cfg["run"] = str(cfg["run"])  # `--config run=123` arrives as a number
     bad = _non_finite(cfg)
     if bad is not None:
         raise ConfigError(f"{source}: {key_path(bad)}: must be a finite number (NaN and infinity are refused)")
-    errors = sorted(_Validator(schema()).iter_errors(cfg), key=lambda e: (len(list(e.absolute_path)), str(list(e.absolute_path))))
+    try:
+        full = schema()
+    except ValueError as exc:  # a method plugin that cannot be loaded (stt.methods.PluginError)
+        raise ConfigError(str(exc)) from None
+    errors = sorted(_Validator(full).iter_errors(cfg), key=lambda e: (len(list(e.absolute_path)), str(list(e.absolute_path))))
     if errors:
         raise ConfigError(f"{source}: {_describe(errors[0])}")
     try:
@@ -152,8 +168,10 @@ def validate_config(config: Mapping[str, Any], *, source: str = "config") -> dic
 def _semantic_checks(cfg: dict) -> None:
     from .scenario import Scenario
 
-    if cfg.get("run") == "sweeps":
-        raise ValueError("run: 'sweeps' is taken by the sweeps' outputs (results/sweeps/); choose another name")
+    check_name(cfg.get("run"), "run", reserved=RESERVED_RUNS)
+    if "sweep" in cfg and "population" in cfg:
+        raise ValueError("sweep, population: a config builds either a sweep or a population; give their files in "
+                         "two runs")
     scenario = Scenario.from_config(cfg)
     _run_checks(scenario)
 
@@ -161,7 +179,10 @@ def _semantic_checks(cfg: dict) -> None:
 def _run_checks(scenario) -> None:
     """What a user's run must satisfy beyond building its scenario (the robustness study's
     variants, built from a checked config, need not)."""
+    from .simulator import check_size
+
     period, t_c = scenario.simulation.control_period, scenario.task.t_c
+    check_size(t_c, scenario.simulation)
     if period > t_c * (1 + 1e-12):
         raise ValueError(f"simulation.control_period: {period} s exceeds task.t_c = {t_c} s (the run would have one sample)")
     ratio = t_c / period

@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import copy
 import math
-import re
 from dataclasses import dataclass
 from typing import Any, Mapping
 
@@ -40,6 +39,7 @@ import numpy as np
 import yaml
 
 from .config import ConfigError, validate_config
+from .names import check_name
 
 __all__ = [
     "ObstacleSpec",
@@ -138,8 +138,7 @@ class PopulationSpec:
     gallery: int = 6
 
     def __post_init__(self):
-        if not (isinstance(self.name, str) and re.match(r"^[A-Za-z0-9_.-]+$", self.name)):
-            raise ValueError(f"population.name: letters, digits, '_', '.', '-' only, got {self.name!r}")
+        check_name(self.name, "population.name")
         for name, low in (("size", 1), ("batch_size", 1), ("n_random", 0), ("bootstrap", 100), ("gallery", 1)):
             v = getattr(self, name)
             if not (isinstance(v, int) and not isinstance(v, bool) and v >= low):
@@ -148,6 +147,11 @@ class PopulationSpec:
             raise ValueError(f"population.seed: must be an integer >= 0, got {self.seed!r}")
         if not self.hold_s or any(not (isinstance(h, (int, float)) and h > 0) for h in self.hold_s):
             raise ValueError(f"population.robustness.hold_s: positive hold times in seconds, got {list(self.hold_s)}")
+        check_name(self.run_name(self.size - 1), "population.name")
+
+    def run_name(self, index: int) -> str:
+        """The ``run`` of environment ``index``'s config (its rerun writes ``results/<run>/``)."""
+        return f"population-{self.name}-{self.env_id(index)}"
 
     @property
     def width(self) -> int:
@@ -392,7 +396,7 @@ def environment_config(base: Mapping[str, Any], spec: PopulationSpec, index: int
         obstacles = _draw_obstacles(cfg, spec.obstacles, rng)
         if _acceptable(obstacles, cfg, spec.obstacles):
             cfg["task"]["obstacles"] = [{"name": f"box{j + 1}", "lower": lo, "upper": hi} for j, (lo, hi) in enumerate(obstacles)]
-            cfg["run"] = f"population-{spec.name}-{spec.env_id(index)}"
+            cfg["run"] = spec.run_name(index)
             return cfg, attempt, seed
     raise ConfigError(f"population {spec.name}, environment {spec.env_id(index)}: no layout with a passage in "
                       f"population.obstacles.max_attempts = {spec.obstacles.max_attempts} draws (obstacles too large "
@@ -400,10 +404,14 @@ def environment_config(base: Mapping[str, Any], spec: PopulationSpec, index: int
 
 
 def generate_environment(base: Mapping[str, Any], spec: PopulationSpec, index: int) -> Environment:
-    """Draw and validate environment ``index`` of the population (independent of every other one)."""
+    """Draw and validate environment ``index`` of the population (independent of every other
+    one), with every method variant of ``spec.methods`` checked against it."""
+    from .population_study import check_variants
+
     cfg, attempts, seed = environment_config(base, spec, index)
     where = f"population {spec.name}, environment {spec.env_id(index)}"
     cfg = validate_config(cfg, source=where)
+    check_variants(cfg, spec.methods, where=where)
     task = cfg["task"]
     goal = (np.asarray(task["target_set"]["lower"]) + np.asarray(task["target_set"]["upper"])) / 2
     depth = straight_overlap([(o["lower"], o["upper"]) for o in task["obstacles"]], start=task["y0"], goal=goal,

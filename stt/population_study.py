@@ -42,7 +42,7 @@ import pandas as pd
 from .atomic import atomic_write_text, stacked_csv
 from .population import Environment, PopulationSpec, environment_yaml
 
-__all__ = ["METHODS", "PROPOSED_METHODS", "DAS_METHODS", "method_config", "run_environment", "run_batch",
+__all__ = ["METHODS", "PROPOSED_METHODS", "DAS_METHODS", "method_config", "check_variants", "run_environment", "run_batch",
            "ROW_COLUMNS", "row_columns", "TIMING_COLUMNS", "write_csv", "env_files", "summarize"]
 
 _AUTHORS = {"degree": 5, "eta_min": 0.42, "eta_max": 0.45, "obstacle_test": "diagonal", "time_basis": "seconds"}
@@ -84,6 +84,25 @@ def method_config(cfg: Mapping[str, Any], method: str) -> dict:
     out = copy.deepcopy(dict(cfg))
     out["synthesis"][kind].update(copy.deepcopy(over))
     return out
+
+
+def check_variants(cfg: Mapping[str, Any], names: Sequence[str], *, where: str) -> None:
+    """Refuse an environment in which one of the methods ``names`` cannot run (its options
+    against the environment's task, e.g. a sample step longer than a drawn ``t_c``): the
+    method's own check (:meth:`stt.methods.TubeMethod.check`), as validating the variant's
+    config would do, without building the whole scenario again."""
+    from . import methods
+    from .config import ConfigError
+    from .task import task_from_config
+
+    task = task_from_config(cfg)
+    for name in names:
+        kind = METHODS[name][0]
+        impl = methods.get(kind)
+        try:
+            impl.check(impl.options_type.from_section(method_config(cfg, name)["synthesis"][kind]), task)
+        except ValueError as exc:
+            raise ConfigError(f"{where}, method {name}: {exc}") from None
 
 
 def write_csv(table: pd.DataFrame, path) -> None:
@@ -142,69 +161,96 @@ def _log_effort(log, m: int) -> dict:
 
 
 def run_environment(env: Environment, spec: PopulationSpec, *, methods: Sequence[str], env_dir) -> tuple[list[dict], list[dict]]:
-    """Every method in one environment; writes its config, tubes, certificates and logs under ``env_dir``."""
-    from .api import certify, simulate, synthesize
-    from .errors import SynthesisError
-    from .overrides import subset
-    from .scenario import SIMULATION_KEYS, Scenario
+    """Every method in one environment; writes its config, tubes, certificates and logs under ``env_dir``.
 
+    A method that fails at run time (an error the checks at expansion did not foresee) is
+    that environment's row with ``status = error`` and the error as its message (the
+    traceback goes to the job's log); the other methods and environments still run.
+    """
     env_dir = Path(env_dir)
     atomic_write_text(env_dir / "config.yaml", environment_yaml(
         env, spec, method_overrides={m: {f"synthesis.{METHODS[m][0]}": METHODS[m][1]} for m in methods}))
     task = env.config["task"]
     u_max, _ = _actuator(env.config)
-    m = len(u_max)
     base = {"env": env.id, "index": env.index, "seed": f"{env.seed[0]}:{env.seed[1]}", "n_obstacles": len(task["obstacles"]),
             "straight_overlap_m": env.straight_overlap_m, "t_c": float(task["t_c"]),
             "u_max": max(u_max) if len(set(u_max)) == 1 else str(u_max)}
     rows, timings = [], []
     for method in methods:
-        cfg = method_config(env.config, method)
-        kind = METHODS[method][0]
-        files = env_files(env_dir, method)
-        row: dict[str, Any] = {**base, "method": method, "message": ""}
-        timing: dict[str, Any] = {"env": env.id, "method": method, "certify_s": 0.0, "simulate_s": 0.0, "robustness_s": 0.0}
         t0 = time.perf_counter()
         try:
-            scenario = Scenario.from_config(cfg)
-            result = synthesize(scenario, method=kind, out=files["tube"])
-            stats = result.stats
-        except SynthesisError as exc:
-            for path in files.values():  # no stale result of an earlier run may survive
-                path.unlink(missing_ok=True)
-            row.update(feasible=False, status=exc.status or "failed", message=str(exc).replace("\n", " "))
-            timing.update(synthesis_s=time.perf_counter() - t0, total_s=time.perf_counter() - t0)
-            rows.append(row)
-            timings.append(timing)
-            continue
-        t1 = time.perf_counter()
-        cert = certify(scenario, result, out=files["certificate"])
-        t2 = time.perf_counter()
-        sim_scenario = Scenario.from_config(subset(cfg, SIMULATION_KEYS))
-        log = simulate(sim_scenario, result, method=method, out=files["log"])
-        effort = _log_effort(log, m)
-        peaks = [effort[f"u{i + 1}_peak"] for i in range(m)]
-        row.update(feasible=True, status=str(stats.get("status", "")), certificate_passed=bool(cert.passed),
-                   certificate_failed=";".join(cert.failed), sim_status=log.status,
-                   exit_t=log.events[0]["t"] if log.status != "completed" else None)
-        row.update({f"u{i + 1}_peak": peaks[i] for i in range(m)})
-        row.update({f"u{i + 1}_sum_sq": effort[f"u{i + 1}_sum_sq"] for i in range(m)})
-        row["peak_over_u_max"] = None if None in peaks else max(p / u for p, u in zip(peaks, u_max))
-        tube = result.tube
-        row["detour"] = _detour(tube) if kind == "proposed" else None
-        t3 = time.perf_counter()
-        if kind == "proposed":
-            sat = simulate(sim_scenario, result, method=method, saturated=True, out=files["saturated"])
-            sat_peaks = _log_effort(sat, m)
-            row["sat_status"] = sat.status
-            sp = [sat_peaks[f"u{i + 1}_peak"] for i in range(m)]
-            row["sat_peak_over_u_max"] = None if None in sp else max(p / u for p, u in zip(sp, u_max))
-            row.update(_robustness(cfg, tube, spec, env.index))
-        t4 = time.perf_counter()
-        timing.update(synthesis_s=t1 - t0, certify_s=t2 - t1, simulate_s=t3 - t2, robustness_s=t4 - t3, total_s=t4 - t0)
+            row, timing = _run_method(env, spec, method, env_dir=env_dir, base=base, u_max=u_max)
+        except Exception as exc:  # one environment's failure is its row, not the batch's end
+            import sys
+            import traceback
+
+            traceback.print_exc(file=sys.stderr)
+            _remove(env_files(env_dir, method))
+            row = {**base, "method": method, "feasible": False, "status": "error",
+                   "message": " ".join(f"{type(exc).__name__}: {exc}".split())}
+            timing = {"env": env.id, "method": method, "synthesis_s": 0.0, "certify_s": 0.0, "simulate_s": 0.0,
+                      "robustness_s": 0.0, "total_s": time.perf_counter() - t0}
         rows.append(row)
         timings.append(timing)
     return rows, timings
+
+
+def _remove(files: Mapping[str, Path]) -> None:
+    """No stale result of an earlier run may survive a method that produced none."""
+    for path in files.values():
+        path.unlink(missing_ok=True)
+
+
+def _run_method(env: Environment, spec: PopulationSpec, method: str, *, env_dir: Path, base: dict,
+                u_max: list[float]) -> tuple[dict, dict]:
+    """One method in one environment: its row and timings (an infeasible synthesis is a row)."""
+    from .api import certify, simulate, synthesize
+    from .errors import SynthesisError
+    from .overrides import subset
+    from .scenario import SIMULATION_KEYS, Scenario
+
+    m = len(u_max)
+    cfg = method_config(env.config, method)
+    kind = METHODS[method][0]
+    files = env_files(env_dir, method)
+    row: dict[str, Any] = {**base, "method": method, "message": ""}
+    timing: dict[str, Any] = {"env": env.id, "method": method, "certify_s": 0.0, "simulate_s": 0.0, "robustness_s": 0.0}
+    t0 = time.perf_counter()
+    try:
+        scenario = Scenario.from_config(cfg)
+        result = synthesize(scenario, method=kind, out=files["tube"])
+        stats = result.stats
+    except SynthesisError as exc:
+        _remove(files)
+        row.update(feasible=False, status=exc.status or "failed", message=str(exc).replace("\n", " "))
+        timing.update(synthesis_s=time.perf_counter() - t0, total_s=time.perf_counter() - t0)
+        return row, timing
+    t1 = time.perf_counter()
+    cert = certify(scenario, result, out=files["certificate"])
+    t2 = time.perf_counter()
+    sim_scenario = Scenario.from_config(subset(cfg, SIMULATION_KEYS))
+    log = simulate(sim_scenario, result, method=method, out=files["log"])
+    effort = _log_effort(log, m)
+    peaks = [effort[f"u{i + 1}_peak"] for i in range(m)]
+    row.update(feasible=True, status=str(stats.get("status", "")), certificate_passed=bool(cert.passed),
+               certificate_failed=";".join(cert.failed), sim_status=log.status,
+               exit_t=log.events[0]["t"] if log.status != "completed" else None)
+    row.update({f"u{i + 1}_peak": peaks[i] for i in range(m)})
+    row.update({f"u{i + 1}_sum_sq": effort[f"u{i + 1}_sum_sq"] for i in range(m)})
+    row["peak_over_u_max"] = None if None in peaks else max(p / u for p, u in zip(peaks, u_max))
+    tube = result.tube
+    row["detour"] = _detour(tube) if kind == "proposed" else None
+    t3 = time.perf_counter()
+    if kind == "proposed":
+        sat = simulate(sim_scenario, result, method=method, saturated=True, out=files["saturated"])
+        sat_peaks = _log_effort(sat, m)
+        row["sat_status"] = sat.status
+        sp = [sat_peaks[f"u{i + 1}_peak"] for i in range(m)]
+        row["sat_peak_over_u_max"] = None if None in sp else max(p / u for p, u in zip(sp, u_max))
+        row.update(_robustness(cfg, tube, spec, env.index))
+    t4 = time.perf_counter()
+    timing.update(synthesis_s=t1 - t0, certify_s=t2 - t1, simulate_s=t3 - t2, robustness_s=t4 - t3, total_s=t4 - t0)
+    return row, timing
 
 
 def run_batch(envs: Sequence[Environment | Mapping], spec: PopulationSpec, *, methods: Sequence[str], envs_dir,

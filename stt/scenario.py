@@ -65,6 +65,8 @@ class Scenario:
     simulation: SimulationOptions | None = None
     options: Mapping[str, Any] = field(default_factory=dict)
     methods: tuple[str, ...] = ()
+    #: The config file it was loaded from (:func:`stt.load_scenario`), an input no output may overwrite.
+    source: str | None = None
 
     @classmethod
     def from_config(cls, config: Mapping[str, Any]) -> "Scenario":

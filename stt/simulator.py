@@ -34,7 +34,13 @@ from .disturbance import Disturbance
 from .records import E_CLIP, EventKind, SimulationLog
 from .systems import OmnidirectionalRobot
 
-__all__ = ["SimulationOptions", "BatchResult", "simulate_batch", "simulate"]
+__all__ = ["SimulationOptions", "BatchResult", "simulate_batch", "simulate", "check_size", "MAX_STEPS"]
+
+#: Most RK4 steps (``t_c / dt``) per run, and most recorded controller samples over a
+#: batch, the simulator accepts: its integration grid takes about 340 bytes per step for
+#: two outputs (measured with tracemalloc), so a run stays near 0.7 GB.
+MAX_STEPS = 2_000_000
+_BYTES_PER_STEP = 340
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -97,6 +103,22 @@ class BatchResult:
     final_x: np.ndarray  # (R, n) state at the end (t_c, or the exit)
     logs: list[SimulationLog] | None = None
     exit_stage: np.ndarray | None = None  # (R,) int: 0 completed, 1 tube exit, i >= 2 funnel exit of stage i
+
+
+def check_size(t_c: float, options: SimulationOptions, *, runs: int = 1, record: bool = True) -> None:
+    """Refuse, before anything is allocated, a simulation whose grid or records cannot fit:
+    ``t_c / dt`` above :data:`MAX_STEPS`, or (``record``) ``runs * t_c / control_period``
+    controller samples above it."""
+    steps = t_c / options.dt
+    if steps > MAX_STEPS:
+        raise ValueError(f"simulation.dt: {options.dt:g} s gives task.t_c / dt = {steps:.3g} RK4 steps per run, above "
+                         f"the {MAX_STEPS:,} the simulator accepts (about {steps * _BYTES_PER_STEP / 2**30:.3g} GiB); "
+                         "raise simulation.dt")
+    samples = runs * t_c / options.control_period
+    if record and samples > MAX_STEPS:
+        raise ValueError(f"simulation.control_period: {runs} recorded run(s) of {t_c / options.control_period:.3g} "
+                         f"samples each exceed the {MAX_STEPS:,} samples the simulator records; raise "
+                         "simulation.control_period or record fewer runs")
 
 
 def _disturbance_tables(disturbances: Sequence[Disturbance], grid: np.ndarray, m: int):
@@ -162,6 +184,7 @@ def simulate_batch(tube, controller: PPController, options: SimulationOptions, d
     x0 = np.array(options.initial_state, dtype=float)
     if x0.size != n:
         raise ValueError(f"simulation.initial_state: needs {n} values for the {system.name} model, got {x0.size}")
+    check_size(tube.t_c, options, runs=R, record=record)
     n_ctrl = int(math.floor(tube.t_c / options.control_period + 1e-9))
     h, sub = options.dt, options.substeps
     half = h / 2.0

@@ -18,7 +18,13 @@ Adding a method: a module with an object satisfying :class:`TubeMethod`, one lin
 :attr:`TubeMethod.section_schema`). Methods outside the package are registered with
 :func:`register`, or named in the environment variable ``STT_METHOD_PLUGINS``
 (comma-separated modules, imported on first use of the registry; each calls
-:func:`register`), which is how a workflow run picks them up in every job.
+:func:`register`), which is how a workflow run picks them up in every job. A plugin is
+code execution: whatever the module does runs in every command that needs a method and
+in every workflow job. A module that cannot be loaded (missing, a syntax error, an
+exception on import, a refused registration) is a :class:`PluginError` naming it, raised
+where a method is first needed (never by ``stt --help`` or ``stt compare``). A plugin
+that replaces a built-in method (``register(..., replace=True)``) is recorded: the tubes
+and logs the replacement makes carry ``replaced_by`` (:func:`replaced_by`).
 """
 
 from __future__ import annotations
@@ -27,13 +33,15 @@ from .registry import (
            BUILTIN,
            PLUGINS_ENV,
            MethodResult,
+           PluginError,
            TubeMethod,
            UnknownMethod,
            get,
            names,
            register,
+           replaced_by,
            section_schemas,
 )
 
-__all__ = ["TubeMethod", "MethodResult", "UnknownMethod", "BUILTIN", "PLUGINS_ENV", "register", "get", "names",
-           "section_schemas"]
+__all__ = ["TubeMethod", "MethodResult", "UnknownMethod", "PluginError", "BUILTIN", "PLUGINS_ENV", "register", "get",
+           "names", "replaced_by", "section_schemas"]

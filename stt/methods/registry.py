@@ -8,7 +8,8 @@ import os
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Protocol
 
-__all__ = ["TubeMethod", "MethodResult", "UnknownMethod", "BUILTIN", "register", "get", "names", "section_schemas"]
+__all__ = ["TubeMethod", "MethodResult", "UnknownMethod", "PluginError", "BUILTIN", "register", "get", "names",
+           "replaced_by", "section_schemas"]
 
 #: Built-in methods: name -> "module:attribute" of the :class:`TubeMethod` object.
 BUILTIN = {
@@ -66,34 +67,66 @@ class UnknownMethod(ValueError):
     """A method name that is not registered."""
 
 
+class PluginError(ValueError):
+    """A module named in ``STT_METHOD_PLUGINS`` that cannot be loaded; the message names it."""
+
+
 _REGISTRY: dict[str, TubeMethod] = {}
+#: Built-in names a plugin replaced (``register(..., replace=True)``) -> the plugin's module.
+_REPLACED: dict[str, str] = {}
 _plugins_loaded = False
+_plugin_error: PluginError | None = None
+_loading: str | None = None
+
+
+def plugin_modules() -> tuple[str, ...]:
+    """The modules named in ``STT_METHOD_PLUGINS`` (comma-separated), in order."""
+    return tuple(filter(None, (p.strip() for p in os.environ.get(PLUGINS_ENV, "").split(","))))
 
 
 def _load_plugins() -> None:
-    global _plugins_loaded
+    """Import every plugin once; the first failure is kept and raised on every later use."""
+    global _plugins_loaded, _plugin_error, _loading
+    if _plugin_error is not None:
+        raise _plugin_error
     if _plugins_loaded:
         return
     _plugins_loaded = True
-    for module in filter(None, (p.strip() for p in os.environ.get(PLUGINS_ENV, "").split(","))):
+    for module in plugin_modules():
+        _loading = module
         try:
             importlib.import_module(module)
-        except ImportError as exc:
-            raise UnknownMethod(f"{PLUGINS_ENV}: cannot import {module!r} ({exc})") from None
+        except Exception as exc:  # a plugin is foreign code: whatever it raises is a bad setting
+            reason = " ".join(f"{type(exc).__name__}: {exc}".split())
+            _plugin_error = PluginError(f"{PLUGINS_ENV}: plugin {module!r} cannot be loaded ({reason})")
+            raise _plugin_error from None
+        finally:
+            _loading = None
 
 
 def register(method: TubeMethod, *, replace: bool = False) -> TubeMethod:
-    """Add ``method`` to the registry; a second method of the same name is refused unless ``replace``."""
+    """Add ``method`` to the registry; a second method of the same name is refused unless
+    ``replace``. A replaced built-in is marked in every tube and log it makes (:func:`replaced_by`)."""
+    from ..names import name_problem
+
     name = getattr(method, "name", None)
-    if not isinstance(name, str) or not name.isidentifier():
-        raise ValueError(f"register: a method needs an identifier as its name, got {name!r}")
+    if not isinstance(name, str) or not name.isidentifier() or name_problem(name) is not None:
+        raise ValueError(f"register: a method needs an ASCII identifier as its name (it names files), got {name!r}")
     for attr in ("options_type", "reads", "section_schema", "check", "certificate_reading", "synthesize"):
         if not hasattr(method, attr):
             raise ValueError(f"register: method {name!r} lacks {attr!r} (see stt.methods.TubeMethod)")
     if not replace and (name in BUILTIN or name in _REGISTRY) and _REGISTRY.get(name) is not method:
         raise ValueError(f"register: a method named {name!r} is already registered")
+    if name in BUILTIN:
+        _REPLACED[name] = _loading or getattr(type(method), "__module__", "?")
     _REGISTRY[name] = method
     return method
+
+
+def replaced_by(name: str) -> str | None:
+    """The module that replaced the built-in method ``name``, or ``None`` (the package's own)."""
+    _load_plugins()
+    return _REPLACED.get(name)
 
 
 def names() -> tuple[str, ...]:

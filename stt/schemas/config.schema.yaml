@@ -36,9 +36,8 @@ definitions:
       - required: [A, b]
 properties:
   run:
-    description: results/<run>/ holds this run's outputs; a plain name (no '.', '..' or separators).
+    description: results/<run>/ holds this run's outputs; a plain name (stt.names sets its pattern and length).
     type: string
-    pattern: "^[A-Za-z0-9_-][A-Za-z0-9_.-]*$"
     default: paper
   methods:
     description: Tube methods to build; the names allowed are the registered ones (stt.methods).
@@ -273,9 +272,8 @@ properties:
     required: [name, parameters]
     properties:
       name:
-        description: results/sweeps/<name>/ holds this sweep's outputs.
+        description: results/sweeps/<name>/ holds this sweep's outputs; a plain name (stt.names).
         type: string
-        pattern: "^[A-Za-z0-9_.-]+$"
       parameters:
         description: dotted key -> list of values; a number given for a per-axis key is broadcast to every axis.
         type: object
@@ -338,9 +336,8 @@ properties:
     required: [name, size]
     properties:
       name:
-        description: results/populations/<name>/ and paper_figures/<name>/ hold this population's outputs.
+        description: results/populations/<name>/ and paper_figures/<name>/ hold this population's outputs; a plain name (stt.names).
         type: string
-        pattern: "^[A-Za-z0-9_.-]+$"
       size: {description: Number of environments., type: integer, minimum: 1}
       seed: {description: "Environment i draws from SeedSequence([seed, i]).", type: integer, minimum: 0, default: 0}
       batch_size: {description: Environments per job (one process; solvers built once)., type: integer, minimum: 1, default: 20}

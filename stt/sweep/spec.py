@@ -16,6 +16,7 @@ from typing import Any, Mapping, Sequence
 
 from .. import methods
 from ..config import ConfigError, validate_config
+from ..names import check_name
 from ..overrides import RESERVED, _axes, _is_number, assign, canonical, get, parse_key, schema_node
 
 __all__ = ["SweepSpec", "FrontierSpec", "PlotSpec", "SweepPoint", "sweep_spec_from_config", "expand_sweep", "batches",
@@ -75,8 +76,7 @@ class SweepSpec:
     plot: PlotSpec = PlotSpec()
 
     def __post_init__(self):
-        if not (isinstance(self.name, str) and re.match(r"^[A-Za-z0-9_.-]+$", self.name)):
-            raise ValueError(f"sweep.name: letters, digits, '_', '.', '-' only, got {self.name!r}")
+        check_name(self.name, "sweep.name")
         if not self.parameters:
             raise ValueError("sweep.parameters: at least one parameter is needed")
         for key, values in self.parameters:
