@@ -18,6 +18,7 @@ result, or from the tube file's ``method`` block (:mod:`stt.methods`).
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import replace
 from pathlib import Path
 from typing import Any, Mapping
@@ -55,7 +56,48 @@ def _check_out(out, scenario: Scenario | None = None, *inputs) -> None:
 
 def _method_block(name: str, scenario: Scenario) -> dict:
     method = methods.get(name)
-    return {"name": name, **method.certificate_reading(scenario.options_for(name))}
+    block = {"name": name, **method.certificate_reading(scenario.options_for(name))}
+    if methods.replaced_by(name) is not None:
+        block["replaced_by"] = methods.replaced_by(name)
+    return block
+
+
+#: The keys of a tube file's ``method`` block; ``replaced_by`` only for a built-in a plugin replaced.
+BLOCK_KEYS = ("name", "w_min", "alpha_mode", "replaced_by")
+ALPHA_MODES = ("paper", "conservative")
+
+
+def check_method_block(block, *, tube, where: str) -> dict | None:
+    """A tube file's ``method`` block, validated like the rest of the tube: a registered
+    ``name`` whose tubes are of this tube's kind, a positive finite ``w_min``, an
+    ``alpha_mode`` of :data:`ALPHA_MODES`; ``None`` when the file has none."""
+    if block is None:
+        return None
+    if not isinstance(block, dict):
+        raise ValueError(f"{where}: method: expected a mapping (name, w_min, alpha_mode), got {type(block).__name__}")
+    for key in block:
+        if key not in BLOCK_KEYS:
+            raise ValueError(f"{where}: method.{key}: unknown key (allowed: {', '.join(BLOCK_KEYS)})")
+    for key in BLOCK_KEYS[:3]:
+        if key not in block:
+            raise ValueError(f"{where}: method.{key}: required key is missing")
+    name, w_min, mode = block["name"], block["w_min"], block["alpha_mode"]
+    if not isinstance(name, str):
+        raise ValueError(f"{where}: method.name: expected a method name, got {json.dumps(name)}")
+    try:
+        impl = methods.get(name)
+    except methods.UnknownMethod as exc:
+        raise ValueError(f"{where}: method.name: {exc}") from None
+    if isinstance(w_min, bool) or not isinstance(w_min, (int, float)) or not (math.isfinite(w_min) and w_min > 0):
+        raise ValueError(f"{where}: method.w_min: must be a positive number (m), got {json.dumps(w_min)}")
+    if mode not in ALPHA_MODES:
+        raise ValueError(f"{where}: method.alpha_mode: expected one of {', '.join(ALPHA_MODES)}, got {json.dumps(mode)}")
+    if not isinstance(block.get("replaced_by", ""), str):
+        raise ValueError(f"{where}: method.replaced_by: expected a module name")
+    kind = getattr(impl, "tube_kind", None)
+    if kind is not None and kind != tube.to_dict()["kind"]:
+        raise ValueError(f"{where}: method.name: {name!r} makes {kind} tubes, this one is {tube.to_dict()['kind']}")
+    return block
 
 
 def synthesize(scenario: Scenario, *, method: str, out=None) -> MethodResult:
@@ -79,12 +121,13 @@ def synthesize(scenario: Scenario, *, method: str, out=None) -> MethodResult:
 
 def load_tube(path) -> MethodResult:
     """A tube file as a :class:`~stt.methods.MethodResult`: the tube, its stats and its
-    ``method`` block (``None`` for a tube file written elsewhere)."""
+    ``method`` block (``None`` for a tube file written elsewhere; a malformed one is
+    refused, :func:`check_method_block`)."""
     from .tube import load_tube as read
 
     tube = read(path)
-    block = json.loads(Path(path).read_text()).get("method")
-    return MethodResult(tube=tube, stats=dict(tube.stats), method=block if isinstance(block, dict) else None)
+    block = check_method_block(json.loads(Path(path).read_text()).get("method"), tube=tube, where=str(path))
+    return MethodResult(tube=tube, stats=dict(tube.stats), method=block)
 
 
 def _as_result(tube) -> MethodResult:
@@ -156,7 +199,8 @@ def simulate(scenario: Scenario, tube, *, saturated: bool = False, method: str |
 
         write_log(out, log, method=method or label or "tube", task=scenario.task, tube=the_tube,
                   config=dict(scenario.config), solver_stats=the_tube.stats,
-                  controller="saturated" if saturated else "unsaturated")
+                  controller="saturated" if saturated else "unsaturated",
+                  replaced_by=(record.method or {}).get("replaced_by"))
     return log
 
 

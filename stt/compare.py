@@ -24,7 +24,7 @@ from typing import Any, Sequence
 import numpy as np
 import pandas as pd
 
-from .effort import effort_of
+from .effort import effort_of, same_inputs
 from .mcapread import read_log
 
 __all__ = ["Comparison", "compare_logs", "format_comparison", "flatten"]
@@ -70,6 +70,7 @@ def compare_logs(paths: Sequence[str]) -> Comparison:
         raise ValueError("compare: give at least two logs")
     loaded = [read_log(p) for p in paths]
     names = [str(p) for p in paths]
+    same_inputs({name: log for name, (log, _) in zip(names, loaded)})
     base_log, base_meta = loaded[0]
     effort_frames, dev_rows, event_rows, diff_rows, warnings = [], [], [], [], []
     base_cfg = flatten(base_meta.get("config") or {})

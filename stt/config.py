@@ -137,7 +137,39 @@ def _describe(error: jsonschema.ValidationError) -> str:
         return f"{where}: {name_problem(error.instance)}"
     if error.validator == "oneOf" and where.startswith("task.obstacles"):
         return f"{where}: an obstacle needs either lower and upper (a box) or A and b (a polytope)"
+    if error.validator in ("oneOf", "anyOf") and error.context:
+        return _alternative(error)
     return f"{where}: {error.message}"
+
+
+def _form(branch: Mapping) -> str:
+    """What a value of one alternative of a ``oneOf`` looks like ("a number", "a list of numbers")."""
+    if "$ref" in branch:
+        branch = _parsed_schema()["definitions"][branch["$ref"].rsplit("/", 1)[-1]]
+    if "enum" in branch:
+        values = ", ".join(repr(v) for v in branch["enum"])
+        return values if len(branch["enum"]) == 1 else f"one of {values}"
+    kind = branch.get("type")
+    if kind == "array":
+        items = branch.get("items", {})
+        return f"a list of {_form(items).removeprefix('a ').removeprefix('an ')}s" if items else "a list"
+    return {"number": "a number", "integer": "an integer", "string": "a string", "object": "a mapping"}.get(kind, "a value")
+
+
+def _alternative(error: jsonschema.ValidationError) -> str:
+    """A ``oneOf`` failure read as the form the value has and what is wrong with it, or the
+    forms allowed when it has none of them."""
+    where = key_path(error.absolute_path)
+    forms = [_form(b) for b in error.validator_value]
+    for i in range(len(forms)):
+        subs = [e for e in error.context if e.relative_schema_path and e.relative_schema_path[0] == i]
+        shape = any(e.validator in ("type", "enum") and not e.relative_path for e in subs)
+        if subs and not shape:
+            sub = subs[0]
+            others = " or ".join(f for j, f in enumerate(forms) if j != i)
+            return (f"{key_path(list(error.absolute_path) + list(sub.relative_path))}: {sub.message} "
+                    f"({where} given as {forms[i]}; it may also be {others})")
+    return f"{where}: {error.instance!r} is neither {' nor '.join(forms)}"
 
 
 def validate_config(config: Mapping[str, Any], *, source: str = "config") -> dict:

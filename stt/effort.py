@@ -26,7 +26,8 @@ import numpy as np
 
 from .records import quantized_times
 
-__all__ = ["EFFORT_COLUMNS", "effort_rows", "effort_of", "peaks", "effort_table", "effort_csv_text", "write_effort_csv"]
+__all__ = ["EFFORT_COLUMNS", "effort_rows", "effort_of", "peaks", "effort_table", "effort_csv_text", "write_effort_csv",
+           "same_inputs"]
 
 EFFORT_COLUMNS = ["method", "input", "u_min", "u_max", "sum_sq", "int_sq_dt", "status", "samples"]
 
@@ -70,15 +71,28 @@ def peaks(rows) -> list[float | None]:
     return [None if r["samples"] == 0 else max(abs(r["u_min"]), abs(r["u_max"])) for r in rows]
 
 
+def same_inputs(logs: Mapping[str, object]) -> None:
+    """Refuse logs ``{path: SimulationLog}`` of different input dimensions (outputs, a 3-D run
+    beside a planar one), naming both: their tables and ratios would mix unrelated inputs."""
+    dims = {path: np.asarray(log.y).shape[-1] for path, log in logs.items()}
+    first = next(iter(dims))
+    for path, m in dims.items():
+        if m != dims[first]:
+            raise ValueError(f"{path}: the log has {m} inputs, {first} has {dims[first]}; "
+                             "logs of different dimensions cannot be tabulated or compared")
+
+
 def effort_table(logs: Mapping[str, str]):
-    """One row per (log, input) for the MCAP logs ``{method: path}``, in the given order."""
+    """One row per (log, input) for the MCAP logs ``{method: path}``, in the given order
+    (logs of one input dimension, :func:`same_inputs`)."""
     import pandas as pd
 
     from .mcapread import read_log
 
+    loaded = {method: read_log(path)[0] for method, path in logs.items()}  # one validated pass per file
+    same_inputs({str(logs[m]): log for m, log in loaded.items()})
     rows: list[dict] = []
-    for method, path in logs.items():
-        log, _ = read_log(path)  # one validated pass over the file
+    for method, log in loaded.items():
         rows.extend(effort_of(log, method=method))
     return pd.DataFrame(rows, columns=EFFORT_COLUMNS)
 

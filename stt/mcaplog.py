@@ -241,7 +241,7 @@ def _versions(compressor: str) -> dict:
     return versions
 
 
-def _metadata(log, *, method, task, tube, config, solver_stats, controller, compressor) -> dict[str, str]:
+def _metadata(log, *, method, task, tube, config, solver_stats, controller, compressor, replaced_by=None) -> dict[str, str]:
     values = {
         "config": config,
         "solver_stats": solver_stats or {},
@@ -251,6 +251,8 @@ def _metadata(log, *, method, task, tube, config, solver_stats, controller, comp
         "saturated": bool(log.saturated),
     }
     record = {"method": str(method), "controller": str(controller), "status": log.status}
+    if replaced_by is not None:
+        record["replaced_by"] = str(replaced_by)
     record.update({key: _dumps(value, f"metadata {METADATA_NAME}.{key}") for key, value in values.items()})
     return record
 
@@ -265,8 +267,12 @@ def write_log(
     config: dict,
     solver_stats: dict | None = None,
     controller: str = "unsaturated",
+    replaced_by: str | None = None,
 ) -> None:
     """Write ``log`` as an MCAP file at ``path`` (docs/design.md section 5), atomically.
+
+    ``replaced_by``: the plugin module that replaced the built-in method of the tube, kept
+    in the metadata record (absent for the package's own methods).
 
     Everything is encoded (and checked for NaN / Infinity) before the file is opened, so
     a ``ValueError`` leaves no file behind; the same inputs give byte-identical files.
@@ -283,6 +289,7 @@ def write_log(
         solver_stats=solver_stats,
         controller=controller,
         compressor=compressor,
+        replaced_by=replaced_by,
     )
     config_yaml = yaml.safe_dump(json.loads(record["config"]), sort_keys=False).encode()
     schemas = {

@@ -38,7 +38,16 @@ MAX_DEGREE = 30
 _WIDTH_GRID = 2001
 
 
+def _numbers_only(value) -> bool:
+    """Whether nested lists hold numbers only (``true`` is an int to Python, not a coefficient)."""
+    if isinstance(value, (list, tuple)):
+        return all(_numbers_only(v) for v in value)
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
+
+
 def _matrix(value, name: str) -> np.ndarray:
+    if isinstance(value, (list, tuple)) and not _numbers_only(value):
+        raise ValueError(f"{name}: expected numbers (a boolean or a string is not a coefficient)")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):

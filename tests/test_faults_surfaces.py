@@ -11,6 +11,7 @@ process matters (plugins); tubes are the paper's published one.
 
 from __future__ import annotations
 
+import json
 import os
 import stat
 import subprocess
@@ -341,3 +342,136 @@ def test_item20_a_trailing_slash_output_is_refused(capsys, files, command):
     assert code == 2 and "path separator" in err
     assert not (files["dir"] / "newdir").exists()
 
+
+
+# -- item 10: errors of alternative-form rules --------------------------------------------------
+
+
+def _omni() -> dict:
+    return yaml.safe_load((CONFIG_PATH.parent / "scenarios" / "omni_acceleration.yaml").read_text())
+
+
+@pytest.mark.parametrize("where, value, message", [
+    (("controller", "stages", 0, "e_bar"), [1.0, 1.0],
+     "controller.stages[0].e_bar[0]: 1.0 is greater than or equal to the maximum of 1 (controller.stages[0].e_bar "
+     "given as a list of numbers; it may also be a number)"),
+    (("controller", "e_bar"), 1.5, "controller.e_bar: 1.5 is greater than or equal to the maximum of 1"),
+    (("system", "stages", 0, "d_up"), [-1.0, 0.1], "system.stages[0].d_up[0]: -1.0 is less than the minimum of 0"),
+    (("system", "stages", 0, "d_up"), "x", "system.stages[0].d_up: 'x' is neither a number nor a list of numbers"),
+    (("synthesis", "proposed", "pieces"), 0, "synthesis.proposed.pieces: 0 is less than the minimum of 1 "
+     "(synthesis.proposed.pieces given as an integer; it may also be 'auto')"),
+    (("synthesis", "proposed", "pieces"), "many", "synthesis.proposed.pieces: 'many' is neither an integer nor 'auto'"),
+])
+def test_item10_alternative_forms_say_which_form_and_what_is_wrong(where, value, message):
+    cfg = _omni()
+    node = cfg
+    for key in where[:-1]:
+        node = node[key]
+    node[where[-1]] = value
+    with pytest.raises(ConfigError) as err:
+        validate_config(cfg)
+    assert message in str(err.value)
+    assert "is not valid under any of the given schemas" not in str(err.value)
+
+
+# -- item 11: logs of different dimensions ------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def log_3d(tmp_path_factory):
+    d = tmp_path_factory.mktemp("log3d")
+    config = CONFIG_PATH.parent / "scenarios" / "aerial_3d.yaml"
+    y0 = yaml.safe_load(config.read_text())["task"]["y0"]
+    tube = write_json(d / "still.json", {"format": "stt-tube/1", "kind": "bernstein", "t_c": 8.1,
+                                         "center": [[v, v] for v in y0], "width": [[0.3, 0.3]] * 3,
+                                         "method": {"name": "proposed", "w_min": 0.3, "alpha_mode": "paper"}})
+    assert main(["simulate", "--config", str(config), "--tube", str(tube), "--out", str(d / "c.mcap")]) in (0, 1)
+    return d / "c.mcap"
+
+
+def test_item11_logs_of_different_dimensions_are_refused_naming_them(capsys, log, log_3d, tmp_path):
+    code, _, err = run(capsys, "compare", log, log_3d)
+    assert code == 2 and str(log_3d) in err and str(log) in err and "3 inputs" in err and "broadcast" not in err
+    csv = tmp_path / "e.csv"
+    code, _, err = run(capsys, "table", f"proposed={log}", f"das={log_3d}", "--csv", csv, "--tex", tmp_path / "t.tex")
+    assert code == 2 and str(log_3d) in err and "3 inputs" in err and not csv.exists()
+
+
+# -- item 14: the tube file's method block ----------------------------------------------------------
+
+
+@pytest.mark.parametrize("block, key", [
+    ({"name": "proposed", "w_min": -1, "alpha_mode": "paper"}, "method.w_min"),
+    ({"name": "proposed", "w_min": "0.4", "alpha_mode": "paper"}, "method.w_min"),
+    ({"name": "proposed", "w_min": True, "alpha_mode": "paper"}, "method.w_min"),
+    ({"name": 7, "w_min": 0.4, "alpha_mode": "paper"}, "method.name"),
+    ({"name": "magic", "w_min": 0.4, "alpha_mode": "paper"}, "method.name: unknown method 'magic'"),
+    ({"name": "das", "w_min": 0.4, "alpha_mode": "paper"}, "method.name: 'das' makes monomial_bounds tubes"),
+    ({"name": "proposed", "w_min": 0.4, "alpha_mode": "optimistic"}, "method.alpha_mode"),
+    ({"name": "proposed", "w_min": 0.4}, "method.alpha_mode: required"),
+    ({"name": "proposed", "w_min": 0.4, "alpha_mode": "paper", "extra": 1}, "method.extra: unknown key"),
+    ("proposed", "method: expected a mapping"),
+])
+def test_item14_the_method_block_is_validated(capsys, files, block, key):
+    tube = write_json(files["dir"] / "t.json", published_doc(method=block))
+    out = files["dir"] / "c.json"
+    code, _, err = run(capsys, "verify", "--config", files["config"], "--tube", tube, "--out", out)
+    assert code == 2 and key in err and str(tube) in err and not out.exists()
+
+
+def test_item14_a_boolean_control_point_is_refused(capsys, files):
+    doc = published_doc()
+    doc["center"][0][3] = True
+    tube = write_json(files["dir"] / "b.json", doc)
+    code, _, err = run(capsys, "verify", "--config", files["config"], "--tube", tube, "--out", files["dir"] / "c.json")
+    assert code == 2 and "center" in err and "boolean" in err
+
+
+# -- item 18: a plugin that replaces a built-in --------------------------------------------------------
+
+
+@pytest.fixture
+def replaced_proposed():
+    """``proposed`` replaced (``replace=True``) by a method returning the published tube;
+    the registry is restored afterwards."""
+    from stt import methods
+    from stt.methods import MethodResult, registry
+    from stt.tube import BernsteinTube
+
+    builtin = methods.get("proposed")
+
+    class Replacement:
+        name = "proposed"
+
+        def __getattr__(self, key):
+            return getattr(builtin, key)
+
+        def synthesize(self, scenario):
+            doc = published_doc()
+            return MethodResult(tube=BernsteinTube(doc["center"], doc["width"], 7.5), stats={"status": "replaced"})
+
+    saved = dict(registry._REGISTRY), dict(registry._REPLACED)
+    methods.register(Replacement(), replace=True)
+    yield
+    registry._REGISTRY.clear()
+    registry._REGISTRY.update(saved[0])
+    registry._REPLACED.clear()
+    registry._REPLACED.update(saved[1])
+
+
+def test_item18_a_replaced_builtin_is_marked_in_its_tubes_and_logs(replaced_proposed, files):
+    from stt.mcapread import read_metadata
+
+    scenario = stt.load_scenario(files["config"])
+    tube = files["dir"] / "t.json"
+    result = stt.synthesize(scenario, method="proposed", out=tube)
+    assert result.method["replaced_by"] == __name__
+    assert json.loads(tube.read_text())["method"]["replaced_by"] == __name__
+    assert stt.certify(scenario, tube).passed is False  # the published tube: width 0.399 < w_min
+    stt.simulate(scenario, tube, out=files["dir"] / "r.mcap")
+    assert read_metadata(files["dir"] / "r.mcap")["replaced_by"] == __name__
+
+
+def test_item18_the_package_methods_carry_no_mark(files):
+    scenario = stt.load_scenario(files["config"])
+    assert "replaced_by" not in stt.api._method_block("proposed", scenario)

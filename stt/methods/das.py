@@ -19,6 +19,8 @@ class DasMethod:
     name = "das"
     options_type = DasOptions
     reads = ("task", "synthesis.das")
+    #: The ``kind`` of the tubes it makes (``stt-tube/1``), checked against a tube file's ``method`` block.
+    tube_kind = "monomial_bounds"
     section_schema = None
 
     def check(self, options: DasOptions, task) -> None:

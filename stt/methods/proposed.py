@@ -26,6 +26,8 @@ class ProposedMethod:
     reads = ("task", "system", "controller.u_max", "synthesis.proposed")
     #: Read besides for an N-th order cascade: the rows of stages 2..N.
     cascade_reads = STAGE_KEYS
+    #: The ``kind`` of the tubes it makes (``stt-tube/1``), checked against a tube file's ``method`` block.
+    tube_kind = "bernstein"
     section_schema = None
 
     def check(self, options: ProposedOptions, task) -> None:

@@ -48,6 +48,9 @@ class TubeMethod(Protocol):
     #: JSON Schema of ``synthesis.<name>`` for a method whose section the schema file
     #: does not describe (``None`` for the built-in ones).
     section_schema: Mapping[str, Any] | None
+    #: Optional: the ``kind`` of the tubes it makes (``bernstein``, ``monomial_bounds``); a
+    #: tube file whose ``method`` block names the method must be of that kind.
+    tube_kind: str | None
 
     def check(self, options: Any, task: Any) -> None:
         """Raise ``ValueError`` (naming the key) when ``options`` cannot serve ``task``."""
