@@ -475,3 +475,43 @@ def test_item18_a_replaced_builtin_is_marked_in_its_tubes_and_logs(replaced_prop
 def test_item18_the_package_methods_carry_no_mark(files):
     scenario = stt.load_scenario(files["config"])
     assert "replaced_by" not in stt.api._method_block("proposed", scenario)
+
+
+# -- item 19: failed workflow jobs ------------------------------------------------------------------
+
+
+def _job(tmp_path: Path, log: Path, body: str) -> subprocess.CompletedProcess:
+    script = tmp_path / "job.py"
+    script.write_text(f"from stt.jobs import logged\nwith logged({str(log)!r}):\n    {body}\n")
+    return subprocess.run([sys.executable, str(script)], capture_output=True, text=True)
+
+
+@pytest.mark.parametrize("body, message", [
+    ("raise ValueError('latexmk not found: install TeX')", "error: latexmk not found: install TeX"),
+    ("open('/proc/version/x', 'w')", "error: /proc/version/x:"),
+])
+def test_item19_a_failed_job_says_one_line_without_a_traceback(tmp_path, body, message):
+    log = tmp_path / "jobs" / "paper.log"
+    proc = _job(tmp_path, log, body)
+    assert proc.returncode == 1
+    assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1 and message in proc.stderr
+    assert message in log.read_text() and "Traceback" not in log.read_text()
+
+
+def test_item19_a_log_that_cannot_be_created_is_one_line(tmp_path):
+    if os.geteuid() == 0:
+        pytest.skip("root writes into a read-only directory")
+    ro = tmp_path / "results"
+    ro.mkdir()
+    ro.chmod(0o500)
+    try:
+        proc = _job(tmp_path, ro / "jobs" / "x.log", "print('never')")
+    finally:
+        ro.chmod(0o700)
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr and "jobs" in proc.stderr
+
+
+def test_item19_a_bug_keeps_its_traceback_in_the_log(tmp_path):
+    log = tmp_path / "x.log"
+    proc = _job(tmp_path, log, "raise KeyError('bug')")
+    assert proc.returncode == 1 and "Traceback" in log.read_text()
