@@ -14,12 +14,17 @@ import tempfile
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes", "remove_stale_temporaries", "write_csv", "write_json",
+__all__ = ["atomic_path", "temporary_name", "atomic_write_text", "atomic_write_bytes", "remove_stale_temporaries", "write_csv", "write_json",
            "csv_text", "stacked_csv", "FLOAT_FORMAT"]
 
 
 def _owner_tag() -> str:
     return f"{socket.gethostname()}-{os.getpid()}"
+
+
+def temporary_name(dest: Path, *, suffix: str | None = None) -> str:
+    """The longest name the temporary of ``dest`` can have (its random part as ``X``)."""
+    return f".{dest.name}.{_owner_tag()}.{'X' * 8}{suffix or dest.suffix or '.tmp'}"
 
 
 def _alive(pid: int) -> bool:

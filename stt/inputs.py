@@ -16,6 +16,9 @@ import stat
 from pathlib import Path
 from typing import Mapping
 
+#: The longest file name (bytes) of the file systems we write to.
+_NAME_MAX = 255
+
 __all__ = ["InputError", "read_bytes", "read_text", "check_outputs", "check_output_path", "distinct_inputs", "same_file"]
 
 
@@ -84,9 +87,16 @@ def check_output_path(path, option: str = "output") -> None:
         raise InputError(text, f"{option} ends with a path separator (a directory name); give a file name")
     if os.path.isdir(text):
         raise InputError(text, f"{option} is a directory; give a file name")
+    from .atomic import temporary_name
+
+    if len(os.fsencode(temporary_name(Path(text)))) > _NAME_MAX:
+        raise InputError(text, f"{option}: the file name is too long ({len(os.fsencode(Path(text).name))} bytes; "
+                               "the writer's temporary file beside it must stay within 255)")
     try:
         st = os.stat(text)
-    except OSError:  # missing (to be created) or unresolvable: the writer reports it
+    except OSError as exc:  # missing: to be created
+        if exc.errno == errno.ELOOP:
+            raise InputError(text, f"{option}: {_os_reason(exc)}") from None
         return
     if not stat.S_ISREG(st.st_mode):
         raise InputError(text, f"{option} exists and is not a regular file (a device, FIFO or socket); refusing to replace it")

@@ -55,6 +55,10 @@ __all__ = [
     "batches",
 ]
 
+#: Most environments a population may have (the schema's ``population.size`` maximum):
+#: every one is drawn and checked before any job runs.
+MAX_SIZE = 10_000
+
 #: Config sections an environment's results depend on.
 ENV_SECTIONS = ("task", "system", "controller", "synthesis", "simulation")
 
@@ -143,6 +147,8 @@ class PopulationSpec:
             v = getattr(self, name)
             if not (isinstance(v, int) and not isinstance(v, bool) and v >= low):
                 raise ValueError(f"population.{name}: must be an integer >= {low}, got {v!r}")
+        if self.size > MAX_SIZE:
+            raise ValueError(f"population.size: {self.size} exceeds the largest population, {MAX_SIZE:,} environments")
         if not (isinstance(self.seed, int) and self.seed >= 0):
             raise ValueError(f"population.seed: must be an integer >= 0, got {self.seed!r}")
         if not self.hold_s or any(not (isinstance(h, (int, float)) and h > 0) for h in self.hold_s):

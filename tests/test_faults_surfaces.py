@@ -139,6 +139,7 @@ def test_bug02_a_failure_at_run_time_is_the_environments_row(tmp_path, monkeypat
 PLUGINS = {
     "plug_syntax": "def broken(:\n",
     "plug_raises": "raise RuntimeError('plugin refuses to load')\n",
+    "plug_exit": "import sys\nsys.exit(3)\n",
     "plug_proposed": ("from stt import methods\nimport stt.methods.proposed as p\n"
                       "class M:\n    name = 'proposed'\n    def __getattr__(self, k):\n        return getattr(p.METHOD, k)\n"
                       "methods.register(M())\n"),
@@ -216,6 +217,19 @@ def test_bug04_an_output_that_is_a_device_or_fifo_is_refused(capsys, files, kind
     code, _, err = run(capsys, command, "--config", files["config"], "--tube", files["tube"], "--out", out)
     assert code == 2 and str(out) in err and "not a regular file" in err
     assert os.stat(out).st_mode == mode
+
+
+@pytest.mark.parametrize("kind", ["loop", "long"])
+def test_bug04_a_symlink_loop_or_an_overlong_name_is_refused_naming_it(capsys, files, kind):
+    if kind == "loop":
+        out = files["dir"] / "l1"
+        os.symlink(files["dir"] / "l2", out)
+        os.symlink(out, files["dir"] / "l2")
+    else:
+        out = files["dir"] / ("n" * 250)
+    code, _, err = run(capsys, "verify", "--config", files["config"], "--tube", files["tube"], "--out", out)
+    assert code == 2 and str(out) in err
+    assert kind == "long" or os.path.islink(out)
 
 
 def test_bug04_the_api_and_the_writer_refuse_it_too(files):
@@ -515,3 +529,13 @@ def test_item19_a_bug_keeps_its_traceback_in_the_log(tmp_path):
     log = tmp_path / "x.log"
     proc = _job(tmp_path, log, "raise KeyError('bug')")
     assert proc.returncode == 1 and "Traceback" in log.read_text()
+
+
+# -- item 7: the population's size ----------------------------------------------------------------
+
+
+def test_item07_population_size_is_bounded_before_anything_is_drawn():
+    with pytest.raises(ConfigError, match=r"population\.size: 1000000000 is greater than the maximum of 10000"):
+        validate_config(population_config(size=10**9))
+    with pytest.raises(ValueError, match=r"population\.size: .*exceeds"):
+        population_spec_from_config({"population": {"name": "p", "size": 10**9}})

@@ -324,3 +324,207 @@ def test_boundary_as_a_user_runs_it(tmp_path):
         assert "Traceback" not in proc.stderr and (str(junk) in proc.stderr or str(tmp_path) in proc.stderr)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["junk.json"]
 
+
+
+# -- population specs (issue 18) ----------------------------------------------------------
+
+names = st.one_of(st.sampled_from(["..", ".", ".x", "a/b", "", "x" * 120, "ok", "p.1", "-a", "populations"]),
+                  st.text(alphabet="ab./_-", max_size=6), st.integers(-3, 300), st.none())
+pairs = st.one_of(st.lists(st.floats(-2, 12, allow_nan=False), min_size=0, max_size=3), junk_values)
+
+
+@st.composite
+def population_specs(draw) -> dict:
+    """A population section: the small spec's shape with some fields drawn from junk."""
+    spec = {"name": "fz", "size": 2, "seed": 0, "methods": ["proposed", "das"],
+            "obstacles": {"max_attempts": 3}, "vary": {}}
+    for key in draw(st.lists(st.sampled_from(["name", "size", "seed", "batch_size", "methods", "count", "side",
+                                              "t_c", "u_max", "disturbance_scale", "shift", "unknown"]),
+                             max_size=3, unique=True)):
+        if key == "name":
+            spec["name"] = draw(names)
+        elif key in ("size", "seed", "batch_size"):
+            spec[key] = draw(st.one_of(st.integers(-2, 3), st.sampled_from([10**9, 10_001]), junk_values))
+        elif key == "methods":
+            spec["methods"] = draw(st.one_of(st.lists(st.sampled_from([*POPULATION_METHODS, "magic"]), max_size=3), junk_values))
+        elif key in ("count", "side"):
+            spec["obstacles"][key] = draw(st.one_of(st.lists(st.integers(-1, 4), min_size=2, max_size=2), pairs))
+        elif key == "shift":
+            spec["vary"]["start_target_shift"] = draw(st.one_of(st.floats(-1, 1, allow_nan=False), junk_values))
+        elif key == "unknown":
+            spec["surplus_key"] = 1
+        else:
+            spec["vary"][key] = draw(pairs)
+    return spec
+
+
+POPULATION_METHODS = ["proposed", "proposed-conservative", "das", "das-authors-0.35", "das-authors-0.6", "das-authors-deg7"]
+
+
+@settings(max_examples=40, **SETTINGS)
+@given(spec=population_specs())
+def test_fuzz_population_specs(spec):
+    """A population spec is either refused with one line naming the population section, or
+    expands to environments whose configs are valid and whose names are plain."""
+    from stt.config import ConfigError, validate_config
+    from stt.names import name_problem
+    from stt.population import expand_population
+
+    cfg = copy.deepcopy(BASE_CONFIG)
+    cfg["population"] = spec
+    try:
+        pop, envs = expand_population(validate_config(cfg))
+    except ConfigError as exc:
+        message = str(exc)
+        assert "\n" not in message and "population" in message, message
+        return
+    assert name_problem(pop.name) is None and pop.name == spec["name"]
+    assert len(envs) == pop.size <= 3
+    for env in envs:
+        assert name_problem(env.id) is None and name_problem(env.config["run"]) is None
+        validate_config(env.config)
+
+
+# -- plugin settings (issue 18) -----------------------------------------------------------
+
+PLUGIN_SOURCES = {
+    "fz_plug_syntax": "def broken(:\n",
+    "fz_plug_raises": "raise RuntimeError('no')\n",
+    "fz_plug_exit": "import sys\nsys.exit(3)\n",
+    "fz_plug_proposed": "from stt import methods\nclass M:\n    name = 'proposed'\nmethods.register(M())\n",
+    "fz_plug_slash": ("from stt import methods\nimport stt.methods.das as d\nclass M:\n    name = 'a/b'\n"
+                      "    def __getattr__(self, k):\n        return getattr(d.METHOD, k)\nmethods.register(M())\n"),
+    "fz_plug_empty": "",
+}
+plugin_parts = st.one_of(st.sampled_from([*PLUGIN_SOURCES, "does_not_exist", "a/b", "../x", ".rel", "", " "]),
+                         st.text(alphabet="qz_./-", max_size=5))
+
+
+@pytest.fixture(scope="module")
+def plugin_dir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("plugins")
+    for name, text in PLUGIN_SOURCES.items():
+        (d / f"{name}.py").write_text(text)
+    sys.path.insert(0, str(d))
+    yield d
+    sys.path.remove(str(d))
+
+
+@pytest.fixture
+def fresh_registry():
+    """The registry as a new process has it, restored after the test (plugins are
+    loaded once per process)."""
+    from stt.methods import registry
+
+    saved = dict(registry._REGISTRY), dict(registry._REPLACED)
+
+    def reset():
+        registry._REGISTRY.clear()
+        registry._REGISTRY.update(saved[0])
+        registry._REPLACED.clear()
+        registry._REPLACED.update(saved[1])
+        registry._plugins_loaded, registry._plugin_error = False, None
+
+    yield reset
+    reset()
+
+
+@pytest.fixture(scope="module")
+def good_log_file(tmp_path_factory, good_log) -> Path:
+    path = tmp_path_factory.mktemp("goodlog") / "a.mcap"
+    path.write_bytes(good_log)
+    return path
+
+
+@settings(max_examples=30, **SETTINGS)
+@given(parts=st.lists(plugin_parts, min_size=1, max_size=3), command=st.sampled_from(["verify", "synthesize", "compare"]))
+def test_fuzz_plugin_settings(capsys, monkeypatch, plugin_dir, fresh_registry, good_log_file, parts, command):
+    """Whatever STT_METHOD_PLUGINS says: exit 0, 1 or 2 with no traceback; a refusal names
+    the variable and the plugin; compare loads no plugin at all."""
+    setting = ",".join(parts)
+    fresh_registry()
+    monkeypatch.setenv("STT_METHOD_PLUGINS", setting)
+    with tempfile.TemporaryDirectory() as d:
+        d = Path(d)
+        tube, log = d / "tube.json", d / "a.mcap"
+        tube.write_text(json.dumps(BASE_TUBE))
+        log.write_bytes(good_log_file.read_bytes())
+        (d / "b.mcap").write_bytes(good_log_file.read_bytes())
+        argv = {"verify": ["verify", "--config", CONFIG_PATH, "--tube", tube, "--out", d / "c.json"],
+                "synthesize": ["synthesize", "--config", CONFIG_PATH, "--method", "nonexistent", "--out", d / "t.json"],
+                "compare": ["compare", log, d / "b.mcap"]}[command]
+        code, err = check_cli(capsys, argv, inputs=[tube, log, CONFIG_PATH], outputs=[d / "c.json", d / "t.json"],
+                              names=["STT_METHOD_PLUGINS", "--method"])
+        if command == "compare":
+            assert code == 0, err
+        elif code == 2 and "STT_METHOD_PLUGINS" in err:
+            assert len(err.strip().splitlines()) == 1 and any(p.strip() and f"'{p.strip()}'" in err for p in parts)
+
+
+# -- output paths (issue 18) --------------------------------------------------------------
+
+OUTPUT_KINDS = ["fresh", "trailing_slash", "directory", "fifo", "input_tube", "input_config", "symlink_to_input",
+                "under_a_file", "missing_parent", "long_name", "symlink_loop", "dotdot"]
+
+
+def _output(d: Path, kind: str, tube: Path, cfg: Path) -> str:
+    if kind == "trailing_slash":
+        return f"{d / 'newdir'}/"
+    if kind == "directory":
+        (d / "adir").mkdir()
+        return str(d / "adir")
+    if kind == "fifo":
+        os.mkfifo(d / "fifo")
+        return str(d / "fifo")
+    if kind == "input_tube":
+        return str(tube)
+    if kind == "input_config":
+        return str(cfg)
+    if kind == "symlink_to_input":
+        (d / "link").symlink_to(tube)
+        return str(d / "link")
+    if kind == "under_a_file":
+        return str(tube / "x.out")
+    if kind == "missing_parent":
+        return str(d / "new" / "x.out")
+    if kind == "long_name":
+        return str(d / ("n" * 250))
+    if kind == "symlink_loop":
+        os.symlink(d / "l2", d / "l1")
+        os.symlink(d / "l1", d / "l2")
+        return str(d / "l1")
+    if kind == "dotdot":
+        return str(d / "sub" / ".." / "x.out")
+    return str(d / "x.out")
+
+
+def _kinds(d: Path) -> dict:
+    return {p.name: (p.is_symlink(), os.lstat(p).st_mode & 0o170000) for p in d.iterdir()}
+
+
+@settings(max_examples=36, **SETTINGS)
+@given(kind=st.sampled_from(OUTPUT_KINDS), command=st.sampled_from(["verify", "simulate", "table"]))
+def test_fuzz_output_paths(capsys, good_log_file, kind, command):
+    """Every kind of output path: the boundary's properties hold, no input, device, FIFO
+    or link is replaced, and a refused output leaves the directory as it was."""
+    with tempfile.TemporaryDirectory() as d:
+        d = Path(d)
+        (d / "sub").mkdir()
+        tube, cfg, log = d / "tube.json", d / "config.yaml", d / "a.mcap"
+        tube.write_text(json.dumps(BASE_TUBE))
+        cfg.write_bytes(CONFIG_PATH.read_bytes())
+        log.write_bytes(good_log_file.read_bytes())
+        out = _output(d, kind, log, log) if command == "table" else _output(d, kind, tube, cfg)
+        before = _kinds(d)
+        if command == "table":
+            argv = ["table", f"proposed={log}", "--csv", out]
+        else:
+            argv = [command, "--config", cfg, "--tube", tube, "--out", out]
+        code, err = check_cli(capsys, argv, inputs=[tube, cfg, log], outputs=[d / "x.out", d / "new"],
+                              names=[out, out.rstrip("/"), tube, log])
+        after = _kinds(d)
+        assert {k: v for k, v in after.items() if k in before} == before, "an existing path changed kind"
+        if kind in ("trailing_slash", "directory", "fifo", "input_tube", "input_config", "symlink_to_input",
+                    "under_a_file", "long_name"):
+            assert code == 2, (kind, err)
+            assert set(after) == set(before)

@@ -99,7 +99,7 @@ def _load_plugins() -> None:
         _loading = module
         try:
             importlib.import_module(module)
-        except Exception as exc:  # a plugin is foreign code: whatever it raises is a bad setting
+        except (Exception, SystemExit) as exc:  # a plugin is foreign code: whatever it raises is a bad setting
             reason = " ".join(f"{type(exc).__name__}: {exc}".split())
             _plugin_error = PluginError(f"{PLUGINS_ENV}: plugin {module!r} cannot be loaded ({reason})")
             raise _plugin_error from None

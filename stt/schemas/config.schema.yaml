@@ -338,7 +338,13 @@ properties:
       name:
         description: results/populations/<name>/ and paper_figures/<name>/ hold this population's outputs; a plain name (stt.names).
         type: string
-      size: {description: Number of environments., type: integer, minimum: 1}
+      size:
+        description: >-
+          Number of environments; at most 10,000 (ten times the paper population): every
+          environment is drawn and checked when the workflow starts, about 60 per second.
+        type: integer
+        minimum: 1
+        maximum: 10000
       seed: {description: "Environment i draws from SeedSequence([seed, i]).", type: integer, minimum: 0, default: 0}
       batch_size: {description: Environments per job (one process; solvers built once)., type: integer, minimum: 1, default: 20}
       methods:
