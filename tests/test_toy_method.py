@@ -124,7 +124,7 @@ def test_the_toy_runs_through_the_cli(tmp_path):
     assert list(table["method"]) == ["toy", "toy"] and set(table["status"]) == {"completed"}
     proc = subprocess.run([str(STT), "synthesize", "--config", cfg, "--method", "nope", "--out", tmp_path / "x.json"],
                           env=ENV, capture_output=True, text=True)
-    assert proc.returncode == 2 and "invalid choice: 'nope'" in proc.stderr and "'toy'" in proc.stderr
+    assert proc.returncode == 2 and "--method: unknown method 'nope'" in proc.stderr and "toy" in proc.stderr
 
 
 @pytest.mark.workflow
