@@ -13,8 +13,8 @@ naming the stage's group (``stage:<i>``).
 
 from __future__ import annotations
 
-from ..options import ProposedOptions
 from ..actuator import SOUND_KEYS
+from ..options import ProposedOptions
 from ..stage_bounds import STAGE_KEYS
 from .registry import MethodResult
 
