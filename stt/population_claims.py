@@ -1,6 +1,7 @@
 """The paper's claims over a population: shares, bootstrap intervals, worst cases, the report.
 
-Claims (Section Comparison of the paper, read per environment; docs/design.md section 11):
+Claims, read per environment (docs/design.md section 11): C1-C3 are the paper's (Section
+Comparison and abstract), C4 and C5 this project's checks (:data:`SOURCES`):
 
 * **C1** the proposed tube is tracked within ``u_max`` for the whole run by the
   unsaturated PPC (completed, ``max_i peak |u_i| / u_max,i <= 1``), per alpha mode;
@@ -12,7 +13,8 @@ Claims (Section Comparison of the paper, read per environment; docs/design.md se
   bounded by ``d_up`` that was tried (random and worst case), per alpha mode; for an N-th
   order cascade a run whose stage error left its funnel counts as an exit (the guarantee's
   premise failed), and is also counted on its own;
-* **C5** the Das et al. tube passes the all-t certificate, per variant.
+* **C5** the Das et al. tube passes the all-t certificate, per variant, with its failures split
+  into "meets an obstacle between samples" and "fails the actuator row".
 
 Every environment is counted. A claim is evaluated where its inputs exist (``n``, the
 denominator); the others are tallied by status (``infeasible:<solver status>``,
@@ -43,6 +45,20 @@ CLAIMS = {
     "C4": "saturated PPC stays in the proposed tube under disturbances |d| <= d_up",
     "C5": "Das et al. tube passes the all-t certificate",
 }
+
+
+#: Where each claim comes from: the paper's comparison (C1-C3) or this project's checks (C4, C5).
+SOURCES = {
+    "C1": "the paper, Section Comparison",
+    "C2": "the paper, Section Comparison",
+    "C3": "the paper, Section Comparison and abstract",
+    "C4": "this project's check of the guarantee the tube is synthesized for",
+    "C5": "this project's check: the all-t certificate of the baseline's tube",
+}
+
+
+def _heading(claim: str) -> str:
+    return f"## {claim}: {CLAIMS[claim]} ({SOURCES[claim]})"
 
 
 def _g(v):
@@ -134,7 +150,7 @@ def claims(table: pd.DataFrame, *, bootstrap_n: int, bootstrap_seed: int) -> dic
     cascade = "mc_funnel_exits" in table.columns  # an N >= 2 population (stt.population_study.row_columns)
     doc: dict[str, Any] = {"format": "stt-population-claims/1", "environments": n_envs, "methods": methods,
                            "inputs": _inputs(table),
-                           "claims": dict(CLAIMS), "C1": {}, "C2": {}, "C3": {}, "C4": {}, "C5": {},
+                           "claims": dict(CLAIMS), "sources": dict(SOURCES), "C1": {}, "C2": {}, "C3": {}, "C4": {}, "C5": {},
                            "C1_by_straight_overlap": {}, "feasible": {}, "proposed_certified": {}}
     for m in methods:
         rows = _rows(table, m)
@@ -163,7 +179,8 @@ def claims(table: pd.DataFrame, *, bootstrap_n: int, bootstrap_seed: int) -> dic
                               **({"funnel_exits": int(ok["mc_funnel_exits"].astype(int).sum()),
                                   "saturated_funnel_exit": int((ok["sat_status"] == "funnel_exit").sum())}
                                  if cascade else {}))
-        doc["proposed_certified"][m] = {"holds": int(sum(_b(v) for v in ok["certificate_passed"])), "of": int(len(ok))}
+        doc["proposed_certified"][m] = {"holds": int(sum(_b(v) for v in ok["certificate_passed"])), "of": int(len(ok)),
+                                        "proved": int(sum(_b(v) for v in ok.get("certificate_proved", [])))}
     for d in (x for x in DAS_METHODS if x in methods):
         rows = _rows(table, d)
         ok = rows[[_b(v) for v in rows["feasible"]]]
@@ -174,8 +191,10 @@ def claims(table: pd.DataFrame, *, bootstrap_n: int, bootstrap_seed: int) -> dic
         measured = over | (ok["sim_status"] == "completed")
         doc["C2"][d] = _share(over[measured], rows, n_envs, boot, undetermined_tube_exit=int((~measured).sum()),
                               peak_median=_g(peaks.median()) if len(peaks) else None)
+        failed = [str(f) for f in ok["certificate_failed"]]
         doc["C5"][d] = _share(ok["certificate_passed"].map(_b).astype(bool), rows, n_envs, boot,
-                              obstacle_failures=int(sum("obstacle:" in str(f) for f in ok["certificate_failed"])))
+                              obstacle_failures=int(sum("obstacle:" in f for f in failed)),
+                              actuator_failures=int(sum("actuator" in f.split(";") for f in failed)))
         for p in (x for x in PROPOSED_METHODS if x in methods):
             red = reduction_table(table, p, d)
             key = f"{p} vs {d}"
@@ -303,7 +322,7 @@ def report_markdown(doc: Mapping, *, name: str, seed: int, worst: Mapping[str, S
          "Method: docs/design.md section 11.", "",
          "## Feasibility", "", "| method | feasible | of |", "|---|---|---|"]
     L += [f"| {m} | {v} | {n} |" for m, v in doc["feasible"].items()]
-    L += ["", f"## C1: {CLAIMS['C1']}", "", *_reason(doc, "C1"), "| method | holds | share [95 % CI] | highest peak / u_max | not evaluated |",
+    L += ["", _heading("C1"), "", *_reason(doc, "C1"), "| method | holds | share [95 % CI] | highest peak / u_max | not evaluated |",
           "|---|---|---|---|---|"]
     for m, c in doc["C1"].items():
         L.append(f"| {m} | {c['holds']} of {c['of']} | {_pct(c)} | {c['peak_max']} | {_tally(c['not_evaluated'])} |")
@@ -312,11 +331,11 @@ def report_markdown(doc: Mapping, *, name: str, seed: int, worst: Mapping[str, S
     for m, bins in doc["C1_by_straight_overlap"].items():
         for b in bins:
             L.append(f"| {m} | {b['straight_overlap']} | {b['holds']} of {b['of']} | {b['peak_median']} |")
-    L += ["", f"## C2: {CLAIMS['C2']}", "", *_reason(doc, "C2"), "| variant | holds | share [95 % CI] | median peak / u_max | undetermined (left tube first) | not evaluated |",
+    L += ["", _heading("C2"), "", *_reason(doc, "C2"), "| variant | holds | share [95 % CI] | median peak / u_max | undetermined (left tube first) | not evaluated |",
           "|---|---|---|---|---|---|"]
     for d, c in doc["C2"].items():
         L.append(f"| {d} | {c['holds']} of {c['of']} | {_pct(c)} | {c['peak_median']} | {c['undetermined_tube_exit']} | {_tally(c['not_evaluated'])} |")
-    L += ["", f"## C3: {CLAIMS['C3']}", "", *_reason(doc, "C3"),
+    L += ["", _heading("C3"), "", *_reason(doc, "C3"),
           "| proposed vs baseline | compared | median reduction [95 % CI] | IQR | share >= 40 % total | share >= 30 % each input | share meeting both | share negative |",
           "|---|---|---|---|---|---|---|---|"]
     for key, c in doc["C3"].items():
@@ -326,7 +345,7 @@ def report_markdown(doc: Mapping, *, name: str, seed: int, worst: Mapping[str, S
         iqr = f"{c['iqr'][0]:.0%} to {c['iqr'][1]:.0%}"
         L.append(f"| {key} | {c['n']} of {c['environments']} | {_pct(c['median'])} | {iqr} | {_pct(c['share_total_ge_40'])} | "
                  f"{_pct(c['share_each_input_ge_30'])} | {_pct(c['share_claim'])} | {c['share_negative']:.0%} |")
-    L += ["", f"## C4: {CLAIMS['C4']}", "", *_reason(doc, "C4"),
+    L += ["", _heading("C4"), "", *_reason(doc, "C4"),
           "Random: seeded piecewise-constant disturbances; worst case: the outward disturbance, the "
           f"{_corner_words(doc)} constant corners and the config's own (constant) disturbance.", "",
           "| method | no exit in any run | no exit, random runs | no exit, worst cases | runs per tube | not evaluated |",
@@ -339,12 +358,15 @@ def report_markdown(doc: Mapping, *, name: str, seed: int, worst: Mapping[str, S
     if funnels:
         L += ["", "Exits include funnel exits (a stage's error left its funnel, so the run stopped: the guarantee's "
               "premise failed), counted on their own: " + "; ".join(funnels) + "."]
-    L += ["", f"## C5: {CLAIMS['C5']}", "", *_reason(doc, "C5"), "| variant | holds | share [95 % CI] | meets an obstacle between samples | not evaluated |",
-          "|---|---|---|---|---|"]
+    L += ["", _heading("C5"), "", *_reason(doc, "C5"), "| variant | holds | share [95 % CI] | meets an obstacle between samples | fails the actuator row | not evaluated |",
+          "|---|---|---|---|---|---|"]
     for d, c in doc["C5"].items():
-        L.append(f"| {d} | {c['holds']} of {c['of']} | {_pct(c)} | {c['obstacle_failures']} | {_tally(c['not_evaluated'])} |")
-    L += ["", "Proposed tubes passing the all-t certificate: "
-          + ", ".join(f"{m} {c['holds']} of {c['of']}" for m, c in doc["proposed_certified"].items()) + ".", "",
+        L.append(f"| {d} | {c['holds']} of {c['of']} | {_pct(c)} | {c['obstacle_failures']} | {c.get('actuator_failures', 0)} | "
+                 f"{_tally(c['not_evaluated'])} |")
+    L += ["", "Proposed tubes passing the all-t certificate (of them proved, i.e. every condition in a sufficient "
+          "reading: only the sound actuator row is; docs/design.md section 15): "
+          + ", ".join(f"{m} {c['holds']} of {c['of']} ({c.get('proved', 0)} proved)"
+                      for m, c in doc["proposed_certified"].items()) + ".", "",
           "## Worst cases (rerun with the environment's config)", ""]
     for key, items in worst.items():
         if items:

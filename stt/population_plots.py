@@ -29,7 +29,7 @@ from .plotting import STYLE, _footprint_mask, _obstacle_shadow, _project_box, _s
 
 __all__ = ["reduction_cdf", "peak_histograms", "gallery", "GALLERY_METHODS"]
 
-_COLORS = {"proposed": "#0072B2", "proposed-conservative": "#56B4E9", "das": "#D55E00", "das-authors-0.35": "#E69F00",
+_COLORS = {"proposed": "#0072B2", "proposed-conservative": "#56B4E9", "proposed-sound": "#009E73", "das": "#D55E00", "das-authors-0.35": "#E69F00",
            "das-authors-0.6": "#CC79A7", "das-authors-deg7": "#999999"}
 #: Which tubes a claim's gallery shows.
 GALLERY_METHODS = {"C1": ("proposed", "das"), "C2": ("proposed", "das"), "C3": ("proposed", "das"),

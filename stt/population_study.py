@@ -3,8 +3,9 @@
 Per environment (:func:`run_environment`) and method of :data:`METHODS`:
 
 * synthesis (:func:`stt.synthesize`): the proposed NLP of eq. ``stts_opt`` with
-  ``alpha = g_up + g_low`` (``proposed``, the paper's eq. ``stt_opt_actuator_constraints``)
-  and ``alpha = g_low`` (``proposed-conservative``); the Das et al. baseline at our default
+  ``alpha = g_up + g_low`` (``proposed``, the paper's eq. ``stt_opt_actuator_constraints``),
+  ``alpha = g_low`` (``proposed-conservative``) and the sufficient row (``proposed-sound``,
+  docs/design.md section 15); the Das et al. baseline at our default
   (``das``) and as its authors publish it (``das-authors-0.35``, ``das-authors-0.6``: the
   diagonal obstacle test, monomials in raw seconds, sample steps 0.35 s and 0.6 s, full
   widths 0.42-0.45 m as in their omnidirectional-robot script), and ``das-authors-deg7``,
@@ -33,6 +34,7 @@ from __future__ import annotations
 
 import copy
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -51,6 +53,7 @@ _AUTHORS = {"degree": 5, "eta_min": 0.42, "eta_max": 0.45, "obstacle_test": "dia
 METHODS: dict[str, tuple[str, dict]] = {
     "proposed": ("proposed", {"alpha_mode": "paper"}),
     "proposed-conservative": ("proposed", {"alpha_mode": "conservative"}),
+    "proposed-sound": ("proposed", {"alpha_mode": "sound"}),
     "das": ("das", {}),
     "das-authors-0.35": ("das", {**_AUTHORS, "sample_dt": 0.35}),
     "das-authors-0.6": ("das", {**_AUTHORS, "sample_dt": 0.6}),
@@ -64,7 +67,7 @@ def row_columns(m: int, order: int = 1) -> list[str]:
     """The summary's columns for ``m`` inputs and a system of order ``order`` (N)."""
     inputs = [f"u{i + 1}" for i in range(m)]
     return (["env", "index", "seed", "n_obstacles", "straight_overlap_m", "t_c", "u_max", "method", "feasible",
-             "status", "certificate_passed", "certificate_failed"] + [f"{u}_peak" for u in inputs]
+             "status", "certificate_passed", "certificate_proved", "certificate_failed"] + [f"{u}_peak" for u in inputs]
             + [f"{u}_sum_sq" for u in inputs]
             + ["peak_over_u_max", "sim_status", "exit_t", "detour", "sat_status", "sat_peak_over_u_max", "mc_runs",
                "mc_random_exits", "mc_worst_exits"] + (["mc_funnel_exits"] if order > 1 else []) + ["message"])
@@ -132,9 +135,12 @@ def _robustness(cfg: Mapping[str, Any], tube, spec: PopulationSpec, index: int) 
     from .scenario import Scenario
 
     scenario = Scenario.from_config(cfg)
-    runs = monte_carlo(tube, scenario.controller_for(saturated=True), scenario.require("simulation"),
-                       d_up=cfg["system"]["d_up"], n=spec.n_random, seed=1000 * index, hold_s=spec.hold_s,
-                       outward=True, corners=True, system=scenario.require("system"))
+    sim = scenario.require("simulation")
+    # A sound tube is proved for every hold up to the control period: checked there and at dt.
+    periods = [sim] + ([replace(sim, control_period=sim.dt)] if _is_sound(cfg) and sim.control_period != sim.dt else [])
+    runs = pd.concat([monte_carlo(tube, scenario.controller_for(saturated=True), options, d_up=cfg["system"]["d_up"],
+                                  n=spec.n_random, seed=1000 * index, hold_s=spec.hold_s, outward=True, corners=True,
+                                  system=scenario.require("system")) for options in periods], ignore_index=True)
     exits = runs["status"] != "completed"
     random_kind = runs["kind"] == "random"
     out = {"mc_runs": int(len(runs)), "mc_random_exits": int((exits & random_kind).sum()),
@@ -142,6 +148,10 @@ def _robustness(cfg: Mapping[str, Any], tube, spec: PopulationSpec, index: int) 
     if getattr(scenario.require("controller"), "order", 1) > 1:
         out["mc_funnel_exits"] = int((runs["status"] == "funnel_exit").sum())
     return out
+
+
+def _is_sound(cfg: Mapping[str, Any]) -> bool:
+    return ((cfg.get("synthesis") or {}).get("proposed") or {}).get("alpha_mode") == "sound"
 
 
 def _actuator(cfg: Mapping[str, Any]) -> tuple[list[float], int]:
@@ -233,6 +243,7 @@ def _run_method(env: Environment, spec: PopulationSpec, method: str, *, env_dir:
     effort = _log_effort(log, m)
     peaks = [effort[f"u{i + 1}_peak"] for i in range(m)]
     row.update(feasible=True, status=str(stats.get("status", "")), certificate_passed=bool(cert.passed),
+                   certificate_proved=bool(cert.proved),
                certificate_failed=";".join(cert.failed), sim_status=log.status,
                exit_t=log.events[0]["t"] if log.status != "completed" else None)
     row.update({f"u{i + 1}_peak": peaks[i] for i in range(m)})

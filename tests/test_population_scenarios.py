@@ -116,10 +116,12 @@ def test_claims_without_a_baseline_are_reported_not_evaluated_with_the_reason():
     assert "Das et al." in doc["not_evaluated"]["C2"] and doc["C2"] == {}
 
 
-def test_row_columns_of_the_paper_population_are_unchanged():
+def test_row_columns_of_the_paper_population():
+    """The columns as documented; certificate_proved is True only when every condition is
+    proved in a sufficient reading (docs/design.md section 15)."""
     assert row_columns(2) == [
         "env", "index", "seed", "n_obstacles", "straight_overlap_m", "t_c", "u_max", "method", "feasible", "status",
-        "certificate_passed", "certificate_failed", "u1_peak", "u2_peak", "u1_sum_sq", "u2_sum_sq", "peak_over_u_max",
+        "certificate_passed", "certificate_proved", "certificate_failed", "u1_peak", "u2_peak", "u1_sum_sq", "u2_sum_sq", "peak_over_u_max",
         "sim_status", "exit_t", "detour", "sat_status", "sat_peak_over_u_max", "mc_runs", "mc_random_exits",
         "mc_worst_exits", "message"]
     assert row_columns(2, order=2)[-2:] == ["mc_funnel_exits", "message"]

@@ -14,7 +14,7 @@ population:
   size: 24
   seed: 3
   batch_size: 6
-  methods: [proposed, proposed-conservative, das, das-authors-0.6]
+  methods: [proposed, proposed-conservative, proposed-sound, das, das-authors-0.6]
   obstacles:
     # Boxes in the room, 0.4-1.2 m on each side (x, y and z), centred between S and T and up
     # to 1 m off the straight line along each of the two directions across it (the horizontal

@@ -12,7 +12,7 @@
 #   name:        results/populations/<name>/ and paper_figures/<name>/
 #   size, seed:  environment i draws from numpy SeedSequence([seed, i]) (independent of size)
 #   batch_size:  environments per job (one process, each NLP built once per structure)
-#   methods:     subset of proposed, proposed-conservative, das, das-authors-0.35,
+#   methods:     subset of proposed, proposed-conservative, proposed-sound, das, das-authors-0.35,
 #                das-authors-0.6, das-authors-deg7 (stt/population_study.py). Default: all.
 #   obstacles:   count [low, high] boxes, side [low, high] (m, per axis), centre at a
 #                fraction `along` of the way from y(0) to T's centre and `lateral` m across;

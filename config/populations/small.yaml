@@ -7,7 +7,7 @@ population:
   size: 40
   seed: 11
   batch_size: 10
-  methods: [proposed, proposed-conservative, das, das-authors-0.6]
+  methods: [proposed, proposed-conservative, proposed-sound, das, das-authors-0.6]
   obstacles:
     count: [1, 3]
     side: [0.4, 1.2]

@@ -370,7 +370,7 @@ properties:
       methods:
         description: "Methods run in every environment (stt.population_study.METHODS; default: all)."
         type: array
-        items: {type: string, enum: [proposed, proposed-conservative, das, das-authors-0.35, das-authors-0.6, das-authors-deg7]}
+        items: {type: string, enum: [proposed, proposed-conservative, proposed-sound, das, das-authors-0.35, das-authors-0.6, das-authors-deg7]}
         minItems: 1
         uniqueItems: true
       obstacles:
