@@ -260,6 +260,29 @@ def test_undecided_counts_as_failed():
                    feasibility_tol=0.0).conditions["width"].detail == "proved"
 
 
+def test_an_obstacle_is_decided_on_the_certified_bound_not_on_the_attained_clearance():
+    """A tube that clears a floor by 2 mm (dense samples say so): with ``max_depth=1`` the
+    hull bound of the clearance is negative while the attained clearance is positive, so the
+    honest verdict is "undecided" (failed); a deeper search proves it."""
+    eps, k = 0.002, 0.5  # c_y(tau) = -0.4 + eps + k (tau - 1/3)^2, w = 0.1, floor top at y = -0.5
+    Cy = monomial_to_bernstein(np.array([-0.4 + eps + k / 9, -2 * k / 3, k]))
+    tube = BernsteinTube(np.vstack([np.zeros(3), Cy]), np.full((2, 3), 0.1), T_C)
+    floor = Polytope.from_box((-10.0, -2.0), (10.0, -0.5), name="floor")
+    task = Task(start=Box((-1.0, -1.0), (1.0, 1.0)), target=Box((-1.0, -1.0), (1.0, 1.0)), obstacles=(floor,),
+                t_c=T_C, y0=(0.0, 0.0))
+    t = np.linspace(0.0, T_C, 30_001)
+    gap = _box_gap(tube, floor, t)
+    assert gap.min() == pytest.approx(eps, abs=1e-6)  # the box clears the floor at every sample
+    shallow = certify(tube, task, w_min=0.1, u_max=1.0, alpha=2.0, beta=0.05, max_depth=1)
+    c = shallow.conditions["obstacle:floor"]
+    assert c.data["lower_bound"] < 0.0 < c.worst
+    assert c.detail == "undecided"
+    assert not c.passed and "obstacle:floor" in shallow.failed
+    deep = certify(tube, task, w_min=0.1, u_max=1.0, alpha=2.0, beta=0.05).conditions["obstacle:floor"]
+    assert deep.detail == "proved" and deep.passed
+    assert 0.0 < deep.data["lower_bound"] <= gap.min() + 1e-12
+
+
 # --------------------------------------------------------------------------- tube kinds, report
 
 
