@@ -1,8 +1,7 @@
 """Tests for stt.simulator (with stt.control, stt.disturbance and stt.systems): PPC tracking of tubes.
 
 The tubes are the one synthesized from config/config.yaml (built once per module) and
-the paper's published tube (reference/paper_published.json, a copy of
-../shared/reference/paper_published.json).
+the paper's published tube (reference/paper_published.json, vendored in the repository).
 """
 
 from __future__ import annotations
@@ -14,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from paper_data import PUBLISHED_C, PUBLISHED_W
 
 from stt.control import PPController
 from stt.disturbance import Disturbance
@@ -24,7 +24,6 @@ from stt.synthesis import synthesizer_for
 from stt.tube import BernsteinTube
 
 PUBLISHED = Path(__file__).resolve().parents[1] / "reference" / "paper_published.json"
-SHARED = Path(__file__).resolve().parents[2] / "shared" / "reference" / "paper_published.json"
 
 
 @pytest.fixture(scope="module")
@@ -172,6 +171,9 @@ def test_initial_state_size_must_match_the_system(tube):
         simulate(tube, PPController((1.5, 1.5), (1.0, 1.0)), SimulationOptions(dt=0.001, control_period=0.03, initial_state=(1.5, 0.5)))
 
 
-@pytest.mark.skipif(not SHARED.is_file(), reason=f"no shared reference beside the repository ({SHARED})")
-def test_the_vendored_reference_is_the_shared_one():
-    assert json.loads(PUBLISHED.read_text()) == json.loads(SHARED.read_text())
+def test_the_vendored_reference_is_the_tube_the_tests_transcribe():
+    # Inside the repository only: the JSON the simulator tests read and the control points
+    # tests/paper_data.py transcribes from the paper's Section Result are one tube.
+    doc = json.loads(PUBLISHED.read_text())["published_proposed_tube"]
+    assert doc["center_control_points"] == PUBLISHED_C
+    assert doc["width_control_points"] == PUBLISHED_W
