@@ -21,6 +21,7 @@ from stt.bernstein import (
     elevate,
     evaluate,
     hull_bounds,
+    minimize_max,
     monomial_to_bernstein,
     restrict,
     subdivide,
@@ -193,3 +194,10 @@ def test_linear_precision():
     for d in range(1, 10):
         P = np.linspace(0.0, 1.0, d + 1)
         np.testing.assert_allclose(evaluate(P, TAUS), TAUS, atol=1e-14)
+
+
+def test_certified_minimum_at_an_end_point_is_attained_there_exactly():
+    # p(tau) = tau and p(tau) = 1 - tau: the minimum 0 sits at an end point, found exactly
+    for points, tau in (([0.0, 1.0], 0.0), ([1.0, 0.0], 1.0)):
+        r = minimize_max(np.array([points]), tol=1e-6, max_depth=30)
+        assert (r.value, r.tau, r.lower, r.converged) == (0.0, tau, 0.0, True)

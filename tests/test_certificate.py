@@ -283,6 +283,46 @@ def test_an_obstacle_is_decided_on_the_certified_bound_not_on_the_attained_clear
     assert 0.0 < deep.data["lower_bound"] <= gap.min() + 1e-12
 
 
+def test_the_decision_rule_at_its_thresholds():
+    from stt.certificate import _decide
+
+    # strict (obstacles, the start point): proved only above the threshold
+    assert _decide(1e-12, 1.0, 0.0, strict=True) == (True, "proved")
+    assert _decide(0.0, 1.0, 0.0, strict=True) == (False, "undecided")
+    assert _decide(-1.0, 0.0, 0.0, strict=True) == (False, "violated")
+    assert _decide(-1.0, 1e-12, 0.0, strict=True) == (False, "undecided")
+    # non-strict, default slack 0: the threshold itself passes
+    assert _decide(0.5, 0.6, 0.5) == (True, "proved")
+    assert _decide(0.5 - 1e-12, 0.6, 0.5) == (False, "undecided")
+    assert _decide(0.4, 0.5, 0.5) == (False, "undecided")
+    assert _decide(0.3, 0.5 - 1e-12, 0.5) == (False, "violated")
+    # the slack lowers both thresholds
+    assert _decide(0.45, 0.6, 0.5, slack=0.05) == (True, "proved")
+    assert _decide(0.3, 0.46, 0.5, slack=0.05) == (False, "undecided")
+    assert _decide(0.3, 0.45, 0.5, slack=0.05) == (False, "undecided")
+    assert _decide(0.3, 0.44, 0.5, slack=0.05) == (False, "violated")
+
+
+def _still_task(obstacles) -> Task:
+    return Task(start=Box((-1.0, -1.0), (1.0, 1.0)), target=Box((-1.0, -1.0), (1.0, 1.0)), obstacles=tuple(obstacles),
+                t_c=T_C, y0=(0.0, 0.0))
+
+
+def test_a_box_touching_an_obstacle_is_not_proved_clear_and_an_empty_obstacle_is():
+    still = BernsteinTube(np.zeros((2, 4)), np.full((2, 4), 0.125), T_C)
+    # the tube box x in [-0.125, 0.125] touches the face x = 0.125: clearance exactly 0
+    touching = Polytope.from_box((0.125, -1.0), (1.0, 1.0), name="touching")
+    empty = Polytope([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]], [0.0, -1.0, 1.0, 1.0], name="empty")
+    cert = certify(still, _still_task([touching, empty]), w_min=0.1, u_max=1.0, alpha=2.0, beta=0.05)
+    t = cert.conditions["obstacle:touching"]
+    assert t.worst == 0.0 and t.data["lower_bound"] == 0.0
+    assert (t.passed, t.detail) == (False, "violated")
+    assert t.data["intersection_intervals_s"] == [[0.0, T_C]]
+    e = cert.conditions["obstacle:empty"]
+    assert (e.passed, e.worst, e.when_s, e.detail) == (True, math.inf, None, "proved")
+    assert cert.failed == ("obstacle:touching",)
+
+
 # --------------------------------------------------------------------------- tube kinds, report
 
 

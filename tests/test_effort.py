@@ -67,3 +67,14 @@ def test_a_log_is_read_with_its_quantized_times_and_status():
     # times as integer nanoseconds: 0.30000000000000004 s is stored as 300000000 ns
     assert quantized_times(Log.t)[-1] == 0.3
     assert row["int_sq_dt"] == pytest.approx(1.0 * 0.1 + 4.0 * 0.2, rel=1e-15)
+
+
+def test_a_flattened_command_is_split_into_inputs_by_its_sample_count():
+    u1, u2 = effort_rows([0.0, 1.0], [1.0, 2.0, 3.0, 4.0], method="x", status="completed")
+    assert (u1["sum_sq"], u2["sum_sq"]) == (1.0 + 9.0, 4.0 + 16.0)
+
+
+def test_integer_commands_are_read_as_floats():
+    # 4e9 squared is past the int64 range: an integer array would wrap around
+    (row,) = effort_rows([0, 1], [[4_000_000_000], [0]], method="x", status="completed")
+    assert row["sum_sq"] == 1.6e19 and row["int_sq_dt"] == 1.6e19

@@ -2,7 +2,9 @@
 workflow: every claim's share is printed, and what the measurement supports is asserted.
 
 A claim that does not hold is a strict expected failure carrying its measured share
-(docs/design.md section 11); the shares below are the ones this population gives.
+(docs/design.md section 11); the shares below are the ones this population gives. Each
+such test pins its measured counts first (tests/honest.py: a drift raises FigureDrift,
+which the ``raises=AssertionError`` xfail does not absorb), then asserts the claim.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ import json
 
 import pandas as pd
 import pytest
+from honest import pin
 from test_sweep import job_counts
 from workflow_helpers import cluster_extra_env, copy_repo, snakemake
 
@@ -96,10 +99,13 @@ def test_c1_conservative_alpha_stays_within_u_max_wherever_it_is_feasible(small)
     assert c["holds"] == c["of"] > 0
 
 
-@pytest.mark.xfail(strict=True, reason="C1 with the paper's alpha = g_up + g_low: measured 10 of 33 feasible "
-                                       "environments within u_max (30 %, 95 % CI 15-45 %; 7 of 40 infeasible)")
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="C1 with the paper's alpha = g_up + g_low: measured 10 of 33 feasible "
+                          "environments within u_max (30 %, 95 % CI 15-45 %; 7 of 40 infeasible)")
 def test_c1_paper_alpha_stays_within_u_max(small):
     c = small[1]["C1"]["proposed"]
+    pin("C1 proposed: feasible environments", c["of"], 33)
+    pin("C1 proposed: within u_max", c["holds"], 10)
     assert c["holds"] == c["of"]
 
 
@@ -111,10 +117,15 @@ def test_c2_das_tubes_need_more_than_u_max(small, variant):
     assert c["holds"] == c["of"] > 0
 
 
-@pytest.mark.xfail(strict=True, reason="C3 against our default baseline: measured 7 % of 30 compared environments "
-                                       "meet >= 40 % total and >= 30 % on each input (median reduction 32 %)")
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="C3 against our default baseline: measured 7 % (2) of 30 compared environments "
+                          "meet >= 40 % total and >= 30 % on each input (median reduction 32 %)")
 def test_c3_reduction_about_50_percent_against_the_default_baseline(small):
-    assert small[1]["C3"]["proposed vs das"]["share_claim"]["value"] >= 0.5
+    c = small[1]["C3"]["proposed vs das"]
+    pin("C3 proposed vs das: compared environments", c["n"], 30)
+    pin("C3 proposed vs das: share meeting the reading", c["share_claim"]["value"], 2 / 30 - 1e-9, 2 / 30 + 1e-9)
+    pin("C3 proposed vs das: median reduction", c["median"]["value"], 0.315, 0.325)
+    assert c["share_claim"]["value"] >= 0.5
 
 
 def test_c3_reduction_against_the_authors_baseline_meets_the_reading_in_most_environments(small):
@@ -124,18 +135,32 @@ def test_c3_reduction_against_the_authors_baseline_meets_the_reading_in_most_env
     assert c["share_claim"]["value"] >= 0.5 and c["median"]["value"] >= 0.4
 
 
+C4_MEASURED = {"proposed": (7, 33), "proposed-conservative": (8, 29)}
+
+
 @pytest.mark.parametrize("method", [
-    pytest.param("proposed", marks=pytest.mark.xfail(strict=True, reason="C4, paper alpha: measured 7 of 33 "
-                                                                           "environments with no tube exit (21 %)")),
-    pytest.param("proposed-conservative", marks=pytest.mark.xfail(strict=True, reason="C4, conservative alpha: "
-                                                                   "measured 8 of 29 with no tube exit (28 %)")),
+    pytest.param("proposed", marks=pytest.mark.xfail(strict=True, raises=AssertionError,
+                                                     reason="C4, paper alpha: measured 7 of 33 "
+                                                            "environments with no tube exit (21 %)")),
+    pytest.param("proposed-conservative", marks=pytest.mark.xfail(
+        strict=True, raises=AssertionError,
+        reason="C4, conservative alpha: measured 8 of 29 with no tube exit (28 %); on this population its exits "
+               "include corners crossing |e| = 1 by about 1e-5 at a zero-slack actuator row (issue 25)")),
 ])
 def test_c4_saturated_ppc_stays_in_the_tube_under_bounded_disturbances(small, method):
     c = small[1]["C4"][method]
+    holds, of = C4_MEASURED[method]
+    pin(f"C4 {method}: evaluated environments", c["of"], of)
+    pin(f"C4 {method}: no tube exit", c["holds"], holds)
     assert c["holds"] == c["of"]
 
 
-@pytest.mark.xfail(strict=True, reason="C5: measured 0 of 40 Das et al. tubes pass the all-t certificate, for the "
-                                       "default and for the authors' variant alike")
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="C5: measured 0 of 40 Das et al. tubes pass the all-t certificate, for the "
+                          "default and for the authors' variant alike")
 def test_c5_das_tubes_pass_the_all_t_certificate(small):
+    for variant in ("das", "das-authors-0.6"):
+        c = small[1]["C5"][variant]
+        pin(f"C5 {variant}: certified tubes", c["of"], 40)
+        pin(f"C5 {variant}: passing the certificate", c["holds"], 0)
     assert all(c["holds"] == c["of"] for c in small[1]["C5"].values())
