@@ -10,7 +10,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 PIP_VERSION := 26.3
 
-.PHONY: artifacts test venv lint bench clean lock cluster paper report docs
+.PHONY: artifacts test venv lint bench clean lock cluster paper report docs mutation
 
 venv: $(STAMP)
 
@@ -43,6 +43,11 @@ artifacts: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q -n 2 --dist loadfile
 
+# Mutation testing of the proof-carrying functions (tools/mutation.py, docs/design.md
+# "Mutation testing"): fails unless every mutant not listed as equivalent is killed.
+mutation: $(STAMP)
+	$(BIN)/python tools/mutation.py
+
 lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/lint-imports
@@ -60,4 +65,4 @@ lock: cluster
 	mv constraints.txt.new constraints.txt
 
 clean:
-	rm -rf results paper_figures .snakemake site
+	rm -rf results paper_figures .snakemake site mutants

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from honest import pin
 
 from stt.backstepping import BacksteppingController, StageFunnel
 from stt.control import PPController
@@ -152,11 +153,17 @@ def test_second_order_study_with_a_slack_stage_row_runs_under_the_limit(study_sl
     assert float(runs[["u_ratio_u1", "u_ratio_u2"]].max().max()) < 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="paper alpha, N = 2, u_bar_2 = 6.0: 2 of 65 runs (random, hold 1 s, seeds 17 "
-                                       "and 18) leave the stage-2 funnel at 7.05 s and 7.08 s although both stage "
-                                       "conditions hold (measured)")
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="paper alpha, N = 2, u_bar_2 = 6.0, 30 ms control period: 2 of 65 runs (random, hold 1 s, "
+                          "seeds 17 and 18) leave the stage-2 funnel at 7.05 s and 7.08 s although both stage "
+                          "conditions hold (measured); issue 25 reports none at a 10 ms or a 3 ms period (0 of 65), "
+                          "a sampled-data effect of the zero-order-held law")
 def test_second_order_study_with_a_slack_stage_row_keeps_every_run_in_its_funnels(study_slack):
+    # The figure is pinned first (tests/honest.py: FigureDrift is not an AssertionError,
+    # so a drift fails this strict xfail instead of counting as its expected failure).
     _, runs = study_slack
+    pin("runs", len(runs), 65)
+    pin("runs leaving a funnel", int((runs["status"] != "completed").sum()), 2)
     assert (runs["status"] == "completed").all(), runs["status"].value_counts().to_dict()
 
 

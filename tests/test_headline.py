@@ -9,8 +9,10 @@ Das et al. tube needs more, and (iii) about 50 % less effort overall. (i) and (i
 hold here. (iii) does not: with our environment, the replay-fitted disturbance and the
 tube Z3 returns at the default settings the reduction is 39 % in total and 6 % on u1
 (see paper_figures/reproduction.md and its claim-robustness study over 45 baseline
-variants). That test is a strict xfail: it records the honest finding and fails if the
-figure ever reaches the thresholds, so the note can be revisited.
+variants). That test is a strict xfail(raises=AssertionError): it records the honest
+finding, pins the measured reductions first (tests/honest.py: a drift in either direction
+raises FigureDrift, not an AssertionError, so it fails the test) and fails if the figure
+ever reaches the thresholds, so the note can be revisited.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from honest import pin
 
 import stt
 from stt.config import load_config
@@ -64,7 +67,13 @@ def test_das_required_effort_exceeds_u_max_on_some_axis(table):
     assert any(p > u for p, u in zip(peaks, u_max))
 
 
-@pytest.mark.xfail(strict=True, reason="the paper's ~50 % effort reduction does not reproduce at the default settings")
+# Measured at the default settings: the reduction of sum u^2 in total and per input (+-0.5 points).
+MEASURED = {"total": (0.385, 0.395), "u1": (0.053, 0.063), "u2": (0.479, 0.489)}
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="the paper's ~50 % effort reduction does not reproduce at the default settings "
+                          "(measured: 39.0 % in total, 5.8 % on u1, 48.4 % on u2)")
 def test_effort_reduction_is_about_half(table):
     frame, _ = table
     ours = {i: frame.loc[("proposed", i), "sum_sq"] for i in ("u1", "u2")}
@@ -72,5 +81,8 @@ def test_effort_reduction_is_about_half(table):
     total = 1 - sum(ours.values()) / sum(base.values())
     each = {i: 1 - ours[i] / base[i] for i in ours}
     print(f"reduction of sum u^2: total {total:.1%}, " + ", ".join(f"{i} {v:.1%}" for i, v in each.items()))
+    pin("reduction of sum u^2 in total", total, *MEASURED["total"])
+    for i, v in each.items():
+        pin(f"reduction of sum u^2 on {i}", v, *MEASURED[i])
     assert total >= REDUCTION_TOTAL_MIN
     assert all(v >= REDUCTION_EACH_MIN for v in each.values())

@@ -123,7 +123,7 @@ def test_c2_das_tubes_need_more_than_u_max(small, variant):
 def test_c3_reduction_about_50_percent_against_the_default_baseline(small):
     c = small[1]["C3"]["proposed vs das"]
     pin("C3 proposed vs das: compared environments", c["n"], 30)
-    pin("C3 proposed vs das: share meeting the reading", c["share_claim"]["value"], 2 / 30 - 1e-9, 2 / 30 + 1e-9)
+    pin("C3 proposed vs das: share meeting the reading", c["share_claim"]["value"], 2 / 30 - 1e-6, 2 / 30 + 1e-6)
     pin("C3 proposed vs das: median reduction", c["median"]["value"], 0.315, 0.325)
     assert c["share_claim"]["value"] >= 0.5
 

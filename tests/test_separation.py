@@ -88,3 +88,10 @@ def test_box_margins_are_the_containment_slacks():
     box = Box((0.0, -1.0), (2.0, 1.0))
     m = box_margins(np.array([0.5, 0.2]), np.array([0.25, 0.5]), box)
     np.testing.assert_allclose(m, [[0.25, 0.7], [1.25, 0.3]], atol=1e-15)
+
+
+def test_box_margins_of_a_non_finite_centre_fall_back_to_binary_arithmetic():
+    # a non-finite centre (a diverged tube) cannot be read as a decimal
+    m = box_margins(np.array([0.5, math.inf]), np.array([0.25, 0.5]), Box((0.125, -1.0), (2.0, 1.0)))
+    assert m[0, 1] == math.inf and m[1, 1] == -math.inf
+    assert (m[0, 0], m[1, 0]) == (0.125, 1.25)
