@@ -184,10 +184,11 @@ def _sound_inputs(scenario: Scenario) -> dict:
         raise ValueError("a tube of alpha_mode sound is certified against controller.K and simulation.control_period, "
                          "absent from this config")
     m = scenario.task.m
+    cascade = scenario.stage_limits is not None  # its rows are derived in continuous time
     return {"K": list(as_axis_vector(ctrl["K"], "controller.K", m)),
             "e_bar": list(as_axis_vector(ctrl.get("e_bar", DEFAULT_E_BAR), "controller.e_bar", m)),
-            "hold_s": float(sim["control_period"]), "g_low": list(bounds.g_low), "g_up": list(bounds.g_up),
-            "g_off": list(bounds.g_off)}
+            "hold_s": 0.0 if cascade else float(sim["control_period"]), "g_low": list(bounds.g_low),
+            "g_up": list(bounds.g_up), "g_off": list(bounds.g_off), "continuous_only": cascade}
 
 
 def _check_tube_for_task(tube, task, *, source) -> None:

@@ -127,6 +127,11 @@ PROVED = "proved"
 #: A condition that holds but is not sufficient for what it is meant to guarantee (the
 #: paper's and the conservative actuator readings: docs/design.md section 15).
 MET = "met (not sufficient)"
+#: A condition proved for the continuous-time law only, while the run holds its input over a
+#: control period (an N-th order cascade's sound rows: docs/design.md section 15).
+PROVED_CONTINUOUS = "proved for continuous time only"
+#: Statuses of conditions that hold but do not guarantee what they are meant to for the run as configured.
+NOT_SUFFICIENT = (MET, PROVED_CONTINUOUS)
 VIOLATED = "violated"
 UNDECIDED = "undecided"
 INFORMATIONAL = "informational"
@@ -178,8 +183,9 @@ class Certificate:
 
     @property
     def not_sufficient(self) -> tuple[str, ...]:
-        """Conditions that hold in a reading that is not sufficient (status :data:`MET`)."""
-        return tuple(name for name, c in self.conditions.items() if c.detail == MET)
+        """Conditions that hold in a reading that is not sufficient for the run as configured
+        (status :data:`MET` or :data:`PROVED_CONTINUOUS`)."""
+        return tuple(name for name, c in self.conditions.items() if c.detail in NOT_SUFFICIENT)
 
     @property
     def failed(self) -> tuple[str, ...]:
@@ -438,7 +444,7 @@ def _sound_rhs(u_max, beta, w_min, *, K, e_bar, hold_s, g_low, g_up, g_off) -> n
     return g_low * level(e_in) * u_max - cross - beta
 
 
-def _actuator(raw: dict, rhs, kappa, slack, *, sufficient: bool) -> ConditionResult:
+def _actuator(raw: dict, rhs, kappa, slack, *, sufficient: bool, continuous_only: bool = False) -> ConditionResult:
     wrate, wrate_lower = raw["wrate"], raw["wrate_lower"]
     if sufficient:  # the sound row is derived for min(wdot_min, 0)
         wrate, wrate_lower = np.minimum(wrate, 0.0), np.minimum(wrate_lower, 0.0)
@@ -450,6 +456,8 @@ def _actuator(raw: dict, rhs, kappa, slack, *, sufficient: bool) -> ConditionRes
     passed, status = _decide(float(margin_lower.min()), float(margin.min()), 0.0, slack=slack)
     if status == PROVED and not sufficient:
         status = MET
+    elif status == PROVED and continuous_only:
+        status = PROVED_CONTINUOUS
     return ConditionResult(passed, float(margin[i]), float(raw["speed_when_s"][i]), status, {
         "sufficient": sufficient,
         "kappa": kappa.tolist(),
@@ -549,12 +557,15 @@ def certify(tube, task: Task, *, w_min: float, u_max, alpha, beta, tol: float = 
     center, width_rate, raw = _rates(C, W, t_c, tol, max_depth)
     cond["center_speed"] = center
     cond["width_rate"] = width_rate
+    continuous_only = bool(sound is not None and sound.get("continuous_only", False))
     if sound is not None:
-        rhs, kappa = _sound_rhs(u_max, beta, w_min, **sound), as_axis_vector(sound["e_bar"], "e_bar", m)
+        inputs = {k: v for k, v in sound.items() if k != "continuous_only"}
+        rhs, kappa = _sound_rhs(u_max, beta, w_min, **inputs), as_axis_vector(sound["e_bar"], "e_bar", m)
         cond["start_level"] = _start_level(C[:, 0], W[:, 0], np.array(task.y0), kappa)
     else:
         rhs, kappa = alpha * u_max - beta, np.ones(m)
-    cond["actuator"] = _actuator(raw, rhs, kappa, feasibility_tol, sufficient=sound is not None)
+    cond["actuator"] = _actuator(raw, rhs, kappa, feasibility_tol, sufficient=sound is not None,
+                                 continuous_only=continuous_only)
     params = {"w_min": w_min, "u_max": u_max, "alpha": alpha, "beta": beta}
     if sound is not None:
         params["sound"] = dict(sound)

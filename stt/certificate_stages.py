@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .certificate import MET, UNDECIDED, VIOLATED, ConditionResult, _message
+from .certificate import MET, PROVED_CONTINUOUS, UNDECIDED, VIOLATED, ConditionResult, _message
 from .stage_bounds import TubeRates, stage_report
 
 __all__ = ["stage_conditions", "stage_parameters"]
@@ -36,9 +36,10 @@ def stage_conditions(bound: TubeRates, attained: TubeRates, controller, limits, 
         low, val = sure.margin[k], seen.margin[k]
         axis = int(np.argmin(val))
         if low.min() >= -slack:
-            # Its premise |e_j| <= e_bar_j is not implied by the rows below it (docs/design.md
-            # section 15): a bound that holds is met, not proved.
-            passed, status = True, MET
+            # Only in the sound reading is its premise |e_j| <= e_bar_j implied by the rows below
+            # it (docs/design.md section 15), and only for the continuous-time law; otherwise a
+            # bound that holds is met, not proved.
+            passed, status = True, PROVED_CONTINUOUS if alpha_mode == "sound" else MET
         elif val.min() < -slack:
             passed, status = False, VIOLATED
         else:

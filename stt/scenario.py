@@ -181,15 +181,27 @@ class Scenario:
         bounds, u_max = self.require("bounds"), self.require("u_max")
         if mode != "sound":
             return condition_for(mode, bounds, u_max)
-        if self.stage_limits is not None:
-            raise ValueError("synthesis.proposed.alpha_mode: sound is derived for first-order models; an N-th order "
-                             "cascade (controller.stages) takes paper or conservative")
         ctrl = self.config.get("controller") or {}
         hold = (self.config.get("simulation") or {}).get("control_period")
         if "K" not in ctrl or hold is None:
             raise ValueError("alpha_mode sound: reads controller.K and simulation.control_period, absent from this "
                              "scenario's config")
+        if self.stage_limits is not None:
+            # A cascade's rows are derived in continuous time (docs/design.md section 15).
+            self._check_cascade_coupling()
+            hold = 0.0
         return condition_for("sound", bounds, u_max, K=ctrl["K"], e_bar=ctrl.get("e_bar"), hold_s=float(hold), w_min=w_min)
+
+    def _check_cascade_coupling(self) -> None:
+        """The sound rows of stages 2..N charge no cross-coupling: refuse a model whose later
+        stages' input gain is not diagonal over the run."""
+        x0 = (self.config.get("simulation") or {}).get("initial_state")
+        if self.system is None or x0 is None:
+            raise ValueError("alpha_mode sound for a cascade: needs system.model and simulation.initial_state")
+        for k, stage in enumerate(self.system.stage_bounds(x0=x0, t_c=self.task.t_c)[1:]):
+            if max(stage.g_off) > 0.0:
+                raise ValueError(f"system.u3: alpha_mode sound for a cascade needs a diagonal input gain in every "
+                                 f"stage; stage {k + 2}'s couples its axes ({stage.reason})")
 
     def controller_for(self, *, saturated: bool) -> PPController:
         """The PPC of eq. ``control_scheme`` (``saturated``) or its raw demand ``-K eps``."""

@@ -15,8 +15,11 @@ output axis, with ``p_{N+1} = 0`` and ``a_0 = cdot_max``:
                             (``cdot_max``, ``wdot_min``, ``sup |wdot|``, ``inf w``)
 ==========================  ==================================================================
 
-``alpha_i`` is ``g_up_i + g_low_i`` (``paper``) or ``g_low_i`` (``conservative``), the two
-readings of docs/design.md section 2 applied to every stage.  With ``N = 1`` the only row
+``alpha_i u_bar_i`` is ``(g_up_i + g_low_i) u_bar_i`` (``paper``) or ``g_low_i u_bar_i``
+(``conservative``), the two readings of docs/design.md section 2 applied to every stage, or
+``g_low_i sigma_i(e_bar_i) u_bar_i`` with ``e_bar_i min(inf phi_i', 0)`` for the rate
+(``sound``, section 15: the saturated law's authority at the invariant level, so that each
+stage's premise ``|e_j| <= e_bar_j`` is implied by the rows below it; continuous time).  With ``N = 1`` the only row
 is today's ``cdot_max - wdot_min <= alpha u_max - beta`` with ``beta = f_up + d_up``
 (:meth:`stt.task.SystemBounds.beta` with ``p2 = 0``).  docs/design.md section "N-th order
 systems: readings" gives each reading of the derivation with its reason.
@@ -29,12 +32,13 @@ from typing import Sequence
 
 import numpy as np
 
+from .actuator import saturation_level
 from .backstepping import BacksteppingController, slope_bound
 from .bernstein import derivative
 
 __all__ = ["STAGE_KEYS", "StageInfeasible", "StageLimits", "StageReport", "StageRows", "TubeRates", "later_row", "limits_from_config", "stage_report", "stage_rows", "tube_rates"]
 
-_ALPHA_MODES = ("paper", "conservative")
+_ALPHA_MODES = ("paper", "conservative", "sound")
 
 #: The config keys the stage conditions read besides stage 1's (``system`` and ``controller.u_max``).
 STAGE_KEYS = ("controller.K", "controller.e_bar", "controller.stages")
@@ -76,6 +80,8 @@ class StageLimits:
             raise ValueError(f"{self.where}.g_low: must not exceed {self.where}.g_up")
 
     def alpha(self, mode: str) -> np.ndarray:
+        """``alpha`` of the paper's and the conservative reading (the sound one needs the stage's
+        gain: :func:`authority`)."""
         if mode == "paper":
             return np.array(self.g_up) + np.array(self.g_low)
         if mode == "conservative":
@@ -161,6 +167,23 @@ def _stage_terms(controller: BacksteppingController, limits: Sequence[StageLimit
     return F, drive, psi
 
 
+def authority(controller: BacksteppingController, limits: Sequence[StageLimits], i: int, mode: str) -> np.ndarray:
+    """``alpha_i u_bar_i`` of stage ``i``'s row (0-based): ``(g_up + g_low) u_bar`` (paper),
+    ``g_low u_bar`` (conservative), or ``g_low sigma_i(e_bar_i) u_bar`` (sound): the saturated
+    law's restoring authority at ``|e_i| = e_bar_i`` (docs/design.md section 15)."""
+    lim, u_bar = limits[i], np.array(controller.u_bar[i])
+    if mode == "sound":
+        return np.array(lim.g_low) * saturation_level(np.array(lim.e_bar), controller.K[i]) * u_bar
+    return lim.alpha(mode) * u_bar
+
+
+def rate_term(rate_min, lim: StageLimits, mode: str) -> np.ndarray:
+    """The funnel's (or tube's) shrink rate in a row: ``inf phi'``, or ``e_bar min(inf phi', 0)``
+    in the sound reading (the error sits at ``e_bar``, not at 1, on the invariant set's face)."""
+    rate_min = np.asarray(rate_min, dtype=float)
+    return np.array(lim.e_bar) * np.minimum(rate_min, 0.0) if mode == "sound" else rate_min
+
+
 def stage_report(controller: BacksteppingController, limits: Sequence[StageLimits], rates: TubeRates, *,
                  alpha_mode: str = "paper") -> StageReport:
     """Evaluate eqs. ``bound``, ``uncertainty_bound``, ``control_rate_bounds_c`` and the
@@ -179,7 +202,7 @@ def stage_report(controller: BacksteppingController, limits: Sequence[StageLimit
             f = controller.funnels[i - 1]
             low, rel, rate_min = f.lower(), f.relative_rate_max(), f.rate_min()
         a[i] = (zdot[i] / low + rel) * psi
-        rhs[i] = limits[i].alpha(alpha_mode) * np.array(controller.u_bar[i]) + rate_min
+        rhs[i] = authority(controller, limits, i, alpha_mode) + rate_term(rate_min, limits[i], alpha_mode)
         a_prev = a[i]
     return StageReport(varphi=varphi, zdot=zdot, a=a, rhs=rhs)
 
@@ -211,6 +234,8 @@ class StageRows:
     psi1: np.ndarray
     caps: np.ndarray
     later_rhs: np.ndarray
+    #: Stage 1's coefficient on ``wdot_min`` (1, or ``e_bar_1`` with ``min(wdot_min, 0)`` in the sound reading).
+    kappa1: np.ndarray | None = None
 
     @property
     def has_later(self) -> bool:
@@ -233,7 +258,10 @@ class StageRows:
 
     def margins(self, rates: TubeRates) -> np.ndarray:
         """``(N, m)`` slack of each row for a tube (``>= 0`` where it holds): stage 1's, then stage 2's, ..."""
-        out = [self.stage1_rhs - (rates.cdot_max - rates.wdot_min)]
+        if self.kappa1 is None:
+            out = [self.stage1_rhs - (rates.cdot_max - rates.wdot_min)]
+        else:
+            out = [self.stage1_rhs - (rates.cdot_max - self.kappa1 * np.minimum(rates.wdot_min, 0.0))]
         out += [self.later_rhs - later_row(self.psi1, cap, rates.cdot_max, rates.wdot_abs, rates.w_low) for cap in self.caps]
         return np.array(out)
 
@@ -252,13 +280,13 @@ def stage_rows(controller: BacksteppingController, limits: Sequence[StageLimits]
     _check(controller, limits, alpha_mode)
     N, m = controller.order, controller.m
     F1, drive1, psi1 = _stage_terms(controller, limits, 0)
-    stage1_rhs = limits[0].alpha(alpha_mode) * np.array(controller.u_bar[0]) - F1
+    stage1_rhs = authority(controller, limits, 0, alpha_mode) - F1
     caps = []
     lam, kap = np.ones(m), np.zeros(m)  # a_{i-1} = lam a_1 + kap
     for i in range(1, N):
         F, drive, psi = _stage_terms(controller, limits, i)
         f = controller.funnels[i - 1]
-        room = limits[i].alpha(alpha_mode) * np.array(controller.u_bar[i]) + f.rate_min() - F - kap
+        room = authority(controller, limits, i, alpha_mode) + rate_term(f.rate_min(), limits[i], alpha_mode) - F - kap
         stage_cap = room / lam
         if np.any(stage_cap <= 0):
             axis = int(np.argmax(stage_cap <= 0))
@@ -270,7 +298,7 @@ def stage_rows(controller: BacksteppingController, limits: Sequence[StageLimits]
         lam, kap = lam * psi / f.lower(), psi * ((F + kap + drive) / f.lower() + f.relative_rate_max())
     later_rhs = -psi1 * (F1 + drive1) if N > 1 else np.full(m, -np.inf)
     return StageRows(stage1_rhs=stage1_rhs, psi1=psi1 if N > 1 else np.zeros(m), caps=np.array(caps).reshape(N - 1, m),
-                     later_rhs=later_rhs)
+                     later_rhs=later_rhs, kappa1=np.array(limits[0].e_bar) if alpha_mode == "sound" else None)
 
 
 def limits_from_config(system, controller, m: int) -> tuple[StageLimits, ...]:

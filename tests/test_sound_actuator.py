@@ -12,6 +12,7 @@ outward worst-case disturbance: no run may leave ``|e| <= e_bar``.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,8 +21,10 @@ from hypothesis import strategies as st
 
 from stt.actuator import DEFAULT_E_BAR, SoundPremiseError, condition_for, saturation_level
 from stt.api import certify, synthesize
+from stt.config import load_config
 from stt.control import PPController
 from stt.disturbance import Disturbance
+from stt.errors import SynthesisError
 from stt.overrides import apply
 from stt.robustness import monte_carlo
 from stt.scenario import Scenario
@@ -161,3 +164,39 @@ def test_the_same_tubes_at_the_conservative_row_lose_the_robot():
     """The property above has teeth: the same family, timed for the conservative row, exits."""
     exits = sum(int((~_track(*_tight_tube(seed, "conservative", 0.0)).completed).sum()) for seed in range(6))
     assert exits >= 6
+
+
+# --------------------------------------------------------------------------- the cascade (N = 2)
+
+_CASCADE = Path(__file__).resolve().parents[1] / "config" / "scenarios" / "omni_acceleration.yaml"
+
+
+def _cascade(u_bar_1: float, u_bar_2: float, period: float = 0.03) -> Scenario:
+    cfg = load_config(_CASCADE)
+    return Scenario.from_config(apply(cfg, {"synthesis.proposed.alpha_mode": "sound", "controller.u_max": [u_bar_1] * 2,
+                                            "controller.stages[0].u_max": [u_bar_2] * 2,
+                                            "simulation.control_period": period}))
+
+
+def test_the_scenarios_acceleration_limit_admits_no_sound_cascade():
+    """At the scenario's 5.6 m/s^2 (set for the paper's reading) no tube meets the sound rows."""
+    with pytest.raises(SynthesisError, match="stage:2|actuator"):
+        synthesize(_cascade(1.0, 5.6), method="proposed")
+
+
+def test_a_sound_cascade_is_proved_for_continuous_time_only():
+    """u_bar_1 = 1.6 m/s, u_bar_2 = 25 m/s^2 (the smallest limit of the grid in docs/design.md
+    section 15): every row holds, stage 2's premise is implied by stage 1's row, and the
+    certificate says so for the continuous-time law only. At a 1 ms period no run leaves a
+    funnel; at the config's 30 ms period every run does: the hold is not covered."""
+    sc = _cascade(1.6, 25.0, period=0.001)
+    result = synthesize(sc, method="proposed")
+    cert = certify(sc, result)
+    assert cert.passed and not cert.proved
+    assert cert.conditions["stage:2"].detail == cert.conditions["actuator"].detail == "proved for continuous time only"
+    fine = _study(sc, result, n=2)
+    assert (fine["status"] == "completed").all() and fine["max_abs_e"].max() <= DEFAULT_E_BAR
+    held = _cascade(1.6, 25.0, period=0.03)
+    coarse = monte_carlo(result.tube, held.controller_for(saturated=True), held.require("simulation"),
+                         d_up=held.bounds.d_up, n=0, seed=0, system=held.require("system"))
+    assert (coarse["status"] == "funnel_exit").all()
