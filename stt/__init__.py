@@ -10,9 +10,9 @@ stays light::
     log = stt.simulate(scenario, result)
 """
 
-__version__ = "0.1.0"
+from .version import __version__
 
-__all__ = ["load_scenario", "synthesize", "certify", "simulate", "tabulate", "Scenario", "methods"]
+__all__ = ["__version__", "load_scenario", "synthesize", "certify", "simulate", "tabulate", "Scenario", "methods"]
 
 _API = {"load_scenario", "synthesize", "certify", "simulate", "tabulate"}
 

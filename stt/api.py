@@ -44,7 +44,7 @@ def load_scenario(source, *, overrides: Mapping[str, Any] | None = None) -> Scen
 def _check_out(out, scenario: Scenario | None = None, *inputs) -> None:
     """The command line's output rule (:func:`stt.inputs.check_outputs`): ``out`` may not be
     a directory, a device, the scenario's config file or an input file."""
-    from .inputs import check_outputs
+    from .atomic import check_outputs
 
     if out is None:
         return
@@ -232,9 +232,9 @@ def tabulate(logs: Mapping[str, Any], *, csv=None, tex=None):
     twice (under two labels, or as a link) is refused. Returns the DataFrame."""
     import contextlib
 
-    from .atomic import atomic_path
+    from .atomic import atomic_path, check_outputs
     from .effort import effort_csv_text, effort_table
-    from .inputs import check_outputs, distinct_inputs
+    from .inputs import distinct_inputs
     from .report import table_tex
 
     distinct_inputs({f"log {k}": v for k, v in logs.items()})

@@ -7,14 +7,20 @@ place with :func:`os.replace`, which is atomic on POSIX file systems.
 from __future__ import annotations
 
 import contextlib
+import errno
 import glob
 import os
 import socket
+import stat
 import tempfile
 from pathlib import Path
-from typing import Iterator
+from typing import Iterator, Mapping
 
-__all__ = ["atomic_path", "temporary_name", "atomic_write_text", "atomic_write_bytes", "remove_stale_temporaries", "write_csv", "write_json",
+from .inputs import InputError, _os_reason, same_file
+
+_NAME_MAX = 255  # bytes in a file name on the file systems we write to
+
+__all__ = ["atomic_path", "check_output_path", "check_outputs", "temporary_name", "atomic_write_text", "atomic_write_bytes", "remove_stale_temporaries", "write_csv", "write_json",
            "csv_text", "stacked_csv", "FLOAT_FORMAT"]
 
 
@@ -57,8 +63,6 @@ def atomic_path(path, *, suffix: str | None = None) -> Iterator[Path]:
     of ``path`` removes what a killed writer left behind. A ``path`` that is a directory or
     exists and is not a regular file (a device, a FIFO) is refused, never replaced.
     """
-    from .inputs import check_output_path
-
     check_output_path(path)
     dest = Path(path)
     dest.parent.mkdir(parents=True, exist_ok=True)
@@ -120,3 +124,49 @@ def write_json(path, doc, *, sort_keys: bool = True) -> None:
     from .jsonsafe import json_safe
 
     atomic_write_text(path, json.dumps(json_safe(doc), indent=2, sort_keys=sort_keys, allow_nan=False) + "\n")
+
+
+# --------------------------------------------------------------------------- where outputs may go
+
+
+def check_output_path(path, option: str = "output") -> None:
+    """Refuse an output that names a directory (an existing one, or a name ending in ``/``)
+    or exists and is not a regular file (a device, a FIFO, a socket), which the atomic
+    writer's rename would replace by a regular file."""
+    text = os.fspath(path)
+    if text.endswith(("/", os.sep)) and not os.path.isdir(text):
+        raise InputError(text, f"{option} ends with a path separator (a directory name); give a file name")
+    if os.path.isdir(text):
+        raise InputError(text, f"{option} is a directory; give a file name")
+    if len(os.fsencode(temporary_name(Path(text)))) > _NAME_MAX:
+        raise InputError(text, f"{option}: the file name is too long ({len(os.fsencode(Path(text).name))} bytes; "
+                               "the writer's temporary file beside it must stay within 255)")
+    try:
+        st = os.stat(text)
+    except OSError as exc:  # missing: to be created
+        if exc.errno == errno.ELOOP:
+            raise InputError(text, f"{option}: {_os_reason(exc)}") from None
+        return
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError(text, f"{option} exists and is not a regular file (a device, FIFO or socket); refusing to replace it")
+
+
+def check_outputs(outputs: Mapping[str, object], inputs: Mapping[str, object]) -> None:
+    """Refuse, before anything is computed, an output that is a directory or not a regular
+    file (:func:`check_output_path`), resolves to an input (``--out t.json --tube t.json``)
+    or to another output. The command line and the API (:mod:`stt.api`) both call it.
+
+    ``outputs`` and ``inputs`` map an option name (``--out``) to a path; ``None`` is skipped.
+    """
+    outs = {k: Path(v) for k, v in outputs.items() if v is not None}
+    ins = {k: Path(v) for k, v in inputs.items() if v is not None}
+    for opt, p in outs.items():
+        check_output_path(outputs[opt], opt)
+        for in_opt, q in ins.items():
+            if same_file(p, q):
+                raise InputError(p, f"{opt} is the same file as the input {q} ({in_opt}); refusing to overwrite an input")
+    names = list(outs)
+    for i, a in enumerate(names):
+        for b in names[i + 1 :]:
+            if same_file(outs[a], outs[b]):
+                raise InputError(outs[a], f"{a} and {b} name the same file")

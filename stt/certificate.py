@@ -100,16 +100,29 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
 
 from .atomic import atomic_write_text
 from .bernstein import derivative, minimize_each, minimize_max, nonpositive_intervals
+from .certificate_stages import stage_conditions, stage_parameters
 from .jsonsafe import json_safe
 from .separation import axis_extents, box_margins, separating_functions
+from .stage_bounds import TubeRates
 from .task import Box, Polytope, Task, as_axis_vector
+from .verdicts import (
+    INFORMATIONAL,
+    MET,
+    NOT_SUFFICIENT,
+    PROVED,
+    PROVED_CONTINUOUS,
+    UNDECIDED,
+    VIOLATED,
+    ConditionResult,
+)
+from .verdicts import message as _message
 
 __all__ = [
     "CERTIFICATE_FORMAT",
@@ -122,45 +135,6 @@ __all__ = [
 ]
 
 CERTIFICATE_FORMAT = "stt-certificate/1"
-
-PROVED = "proved"
-#: A condition that holds but is not sufficient for what it is meant to guarantee (the
-#: paper's and the conservative actuator readings: docs/design.md section 15).
-MET = "met (not sufficient)"
-#: A condition proved for the continuous-time law only, while the run holds its input over a
-#: control period (an N-th order cascade's sound rows: docs/design.md section 15).
-PROVED_CONTINUOUS = "proved for continuous time only"
-#: Statuses of conditions that hold but do not guarantee what they are meant to for the run as configured.
-NOT_SUFFICIENT = (MET, PROVED_CONTINUOUS)
-VIOLATED = "violated"
-UNDECIDED = "undecided"
-INFORMATIONAL = "informational"
-
-
-
-# --------------------------------------------------------------------------- results
-
-
-@dataclass(frozen=True)
-class ConditionResult:
-    """Outcome of one condition.
-
-    ``worst`` is the attained worst value (a minimum margin, clearance or width, or a
-    maximum speed) at time ``when_s``; ``detail`` is the status: ``"proved"``,
-    ``"violated"``, ``"undecided"`` (counts as failed) or ``"informational"``; ``data``
-    holds the certified bounds, per-axis figures and a human-readable ``message``.
-    """
-
-    passed: bool
-    worst: float
-    when_s: float | None
-    detail: str
-    data: dict = field(default_factory=dict)
-
-    def to_dict(self) -> dict:
-        return json_safe({"passed": self.passed, "worst": self.worst, "when_s": self.when_s, "detail": self.detail,
-                       **self.data})
-
 
 @dataclass(frozen=True)
 class Certificate:
@@ -254,10 +228,6 @@ def _decide(lower: float, value: float, threshold: float, *, slack: float = 0.0,
     if value < threshold - slack:
         return False, VIOLATED
     return False, UNDECIDED
-
-
-def _message(status: str, text: str) -> str:
-    return f"{status}: {text}"
 
 
 # --------------------------------------------------------------------------- conditions
@@ -570,9 +540,6 @@ def certify(tube, task: Task, *, w_min: float, u_max, alpha, beta, tol: float = 
     if sound is not None:
         params["sound"] = dict(sound)
     if stages is not None:
-        from .certificate_stages import stage_conditions, stage_parameters
-        from .stage_bounds import TubeRates
-
         width = cond["width"].data
         wabs, wabs_up, _ = _abs_max(derivative(W) / t_c, tol, max_depth)  # sup |wdot|
         bound = TubeRates(raw["speed_upper"], raw["wrate_lower"], wabs_up, width["per_axis_lower_bound"])

@@ -20,8 +20,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .certificate import MET, PROVED_CONTINUOUS, UNDECIDED, VIOLATED, ConditionResult, _message
 from .stage_bounds import TubeRates, stage_report
+from .verdicts import MET, PROVED_CONTINUOUS, UNDECIDED, VIOLATED, ConditionResult
+from .verdicts import message as _message
 
 __all__ = ["stage_conditions", "stage_parameters"]
 

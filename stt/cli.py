@@ -14,9 +14,10 @@ import sys
 from pathlib import Path
 
 from . import methods
+from .atomic import check_outputs
 from .config import ConfigError
 from .errors import LogError, SynthesisError
-from .inputs import InputError, check_outputs, distinct_inputs
+from .inputs import InputError, distinct_inputs
 
 __all__ = ["main"]
 

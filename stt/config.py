@@ -20,16 +20,16 @@ Every message starts with the dotted key that is wrong (``controller.K[0]: ...``
 from __future__ import annotations
 
 import copy
-import functools
 import math
-from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
 
 import jsonschema
 import yaml
 
-from .names import NAME_MAX, NAME_PATTERN, check_name, name_problem
+from .names import check_name, name_problem
+from .overrides import parse_key
+from .schema import _parsed_schema, schema, schema_node
 
 __all__ = ["ConfigError", "load_config", "validate_config", "schema", "key_path", "defaults"]
 
@@ -38,32 +38,8 @@ class ConfigError(ValueError):
     """An invalid config; the message names the key and the file."""
 
 
-@functools.lru_cache(maxsize=1)
-def _schema_text() -> str:
-    return resources.files("stt").joinpath("schemas/config.schema.yaml").read_text()
-
-
-def schema() -> dict:
-    """The config schema, completed by the method registry (the module docstring)."""
-    from . import methods
-
-    doc = copy.deepcopy(_parsed_schema())
-    props = doc["properties"]
-    for node in (props["run"], props["sweep"]["properties"]["name"], props["population"]["properties"]["name"]):
-        node.update(pattern=NAME_PATTERN, maxLength=NAME_MAX)
-    names = list(methods.names())
-    doc["properties"]["methods"]["items"]["enum"] = names
-    doc["properties"]["sweep"]["properties"]["methods"]["items"]["enum"] = names
-    synthesis = doc["properties"]["synthesis"]["properties"]
-    for name, section in methods.section_schemas().items():
-        synthesis.setdefault(name, copy.deepcopy(dict(section)))
-    return doc
-
-
 def defaults(key: str) -> dict:
     """The schema's defaults of the config section at the dotted ``key`` (``synthesis.proposed``)."""
-    from .overrides import parse_key, schema_node
-
     node = schema_node(parse_key(key))
     if node is None:
         raise ConfigError(f"{key}: not a section of the config schema")
@@ -71,12 +47,6 @@ def defaults(key: str) -> dict:
     root = schema()
     _Validator({**node, "definitions": root["definitions"]}).validate(instance)
     return instance
-
-
-@functools.lru_cache(maxsize=1)
-def _parsed_schema() -> dict:
-    # Parsed once per process: a population validates a thousand configs at start-up.
-    return yaml.safe_load(_schema_text())
 
 
 def key_path(parts) -> str:

@@ -17,9 +17,8 @@ from pathlib import Path
 from typing import Mapping
 
 #: The longest file name (bytes) of the file systems we write to.
-_NAME_MAX = 255
 
-__all__ = ["InputError", "read_bytes", "read_text", "check_outputs", "check_output_path", "distinct_inputs", "same_file"]
+__all__ = ["InputError", "read_bytes", "read_text", "distinct_inputs", "same_file"]
 
 
 class InputError(ValueError):
@@ -78,30 +77,6 @@ def same_file(a, b) -> bool:
         return os.path.realpath(a) == os.path.realpath(b)
 
 
-def check_output_path(path, option: str = "output") -> None:
-    """Refuse an output that names a directory (an existing one, or a name ending in ``/``)
-    or exists and is not a regular file (a device, a FIFO, a socket), which the atomic
-    writer's rename would replace by a regular file."""
-    text = os.fspath(path)
-    if text.endswith(("/", os.sep)) and not os.path.isdir(text):
-        raise InputError(text, f"{option} ends with a path separator (a directory name); give a file name")
-    if os.path.isdir(text):
-        raise InputError(text, f"{option} is a directory; give a file name")
-    from .atomic import temporary_name
-
-    if len(os.fsencode(temporary_name(Path(text)))) > _NAME_MAX:
-        raise InputError(text, f"{option}: the file name is too long ({len(os.fsencode(Path(text).name))} bytes; "
-                               "the writer's temporary file beside it must stay within 255)")
-    try:
-        st = os.stat(text)
-    except OSError as exc:  # missing: to be created
-        if exc.errno == errno.ELOOP:
-            raise InputError(text, f"{option}: {_os_reason(exc)}") from None
-        return
-    if not stat.S_ISREG(st.st_mode):
-        raise InputError(text, f"{option} exists and is not a regular file (a device, FIFO or socket); refusing to replace it")
-
-
 def distinct_inputs(paths: Mapping[str, object]) -> None:
     """Refuse two names (labels, options) of one file: the same path, a symbolic or hard link."""
     items = [(k, v) for k, v in paths.items() if v is not None]
@@ -109,24 +84,3 @@ def distinct_inputs(paths: Mapping[str, object]) -> None:
         for b, q in items[i + 1 :]:
             if same_file(p, q):
                 raise InputError(q, f"the same file is given twice ({a}: {p} and {b}: {q})")
-
-
-def check_outputs(outputs: Mapping[str, object], inputs: Mapping[str, object]) -> None:
-    """Refuse, before anything is computed, an output that is a directory or not a regular
-    file (:func:`check_output_path`), resolves to an input (``--out t.json --tube t.json``)
-    or to another output. The command line and the API (:mod:`stt.api`) both call it.
-
-    ``outputs`` and ``inputs`` map an option name (``--out``) to a path; ``None`` is skipped.
-    """
-    outs = {k: Path(v) for k, v in outputs.items() if v is not None}
-    ins = {k: Path(v) for k, v in inputs.items() if v is not None}
-    for opt, p in outs.items():
-        check_output_path(outputs[opt], opt)
-        for in_opt, q in ins.items():
-            if same_file(p, q):
-                raise InputError(p, f"{opt} is the same file as the input {q} ({in_opt}); refusing to overwrite an input")
-    names = list(outs)
-    for i, a in enumerate(names):
-        for b in names[i + 1 :]:
-            if same_file(outs[a], outs[b]):
-                raise InputError(outs[a], f"{a} and {b} name the same file")

@@ -43,7 +43,7 @@ import numpy as np
 import yaml
 from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, Writer
 
-from . import __version__, foxglove
+from . import foxglove
 from .atomic import atomic_path
 from .mcapread import (  # the reader, re-exported: one module to import for logs
     CONFIG_ATTACHMENT,
@@ -59,6 +59,7 @@ from .mcapread import (  # the reader, re-exported: one module to import for log
 )
 from .records import SimulationLog
 from .task import Task
+from .version import __version__
 
 __all__ = [
     "write_log",

@@ -12,6 +12,8 @@ import copy
 import re
 from typing import Any, Mapping
 
+from .schema import schema_node
+
 __all__ = ["parse_key", "get", "assign", "apply", "subset", "canonical", "schema_node", "RESERVED"]
 
 _KEY = re.compile(r"^[A-Za-z_]\w*(\[\d+\])*(\.[A-Za-z_]\w*(\[\d+\])*)*$")
@@ -59,35 +61,6 @@ def _set(cfg: dict, parts, value, key: str) -> None:
     elif not isinstance(node, dict):
         raise ValueError(f"{key}: {last!r} is not inside a mapping")
     node[last] = value
-
-
-def _resolve(node: dict | None, root: dict) -> dict | None:
-    while isinstance(node, dict) and "$ref" in node:
-        node = root["definitions"][node["$ref"].rsplit("/", 1)[-1]]
-    return node
-
-
-def schema_node(parts) -> dict | None:
-    """The JSON-Schema node a key points to (``None`` if the schema has no such key)."""
-    from .config import schema
-
-    root = schema()
-    node: dict | None = root
-    for p in parts:
-        node = _resolve(node, root)
-        if node is None:
-            return None
-        if isinstance(p, int):
-            node = node.get("items")
-        else:
-            props = node.get("properties", {})
-            if p in props:
-                node = props[p]
-            elif isinstance(node.get("additionalProperties"), dict):
-                node = node["additionalProperties"]
-            else:
-                return None
-    return _resolve(node, root)
 
 
 def _is_number(v) -> bool:

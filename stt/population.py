@@ -40,6 +40,7 @@ import yaml
 
 from .config import ConfigError, validate_config
 from .names import check_name
+from .population_methods import check_variants
 
 __all__ = [
     "ObstacleSpec",
@@ -412,8 +413,6 @@ def environment_config(base: Mapping[str, Any], spec: PopulationSpec, index: int
 def generate_environment(base: Mapping[str, Any], spec: PopulationSpec, index: int) -> Environment:
     """Draw and validate environment ``index`` of the population (independent of every other
     one), with every method variant of ``spec.methods`` checked against it."""
-    from .population_study import check_variants
-
     cfg, attempts, seed = environment_config(base, spec, index)
     where = f"population {spec.name}, environment {spec.env_id(index)}"
     cfg = validate_config(cfg, source=where)

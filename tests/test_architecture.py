@@ -23,14 +23,13 @@ MAX_FUNCTION_LINES = 60
 #: The functions above the limit (docs/design.md section 6), each at its length today.
 LONG_FUNCTIONS = {
     "stt/certificate.py:certify": 68,
-    "stt/population_claims.py:claims": 71,
-    "stt/population_claims.py:report_markdown": 63,
-    "stt/population_study.py:run_environment": 64,
-    "stt/robustness.py:run_study": 85,
-    "stt/simulator.py:simulate_batch": 214,
-    "stt/synthesis.py:__init__": 139,
-    "stt/synthesis.py:solve": 96,
-    "stt/synthesis_adaptive.py:synthesize_adaptive": 75,
+    "stt/population_claims.py:claims": 74,
+    "stt/population_claims.py:report_markdown": 66,
+    "stt/robustness.py:run_study": 80,
+    "stt/simulator.py:simulate_batch": 215,
+    "stt/synthesis.py:synthesize_adaptive": 75,
+    "stt/synthesis_nlp.py:__init__": 139,
+    "stt/synthesis_nlp.py:solve": 96,
 }
 
 
@@ -46,19 +45,22 @@ def _lint(cwd: Path, pythonpath: Path | None = None) -> subprocess.CompletedProc
 def test_the_import_contracts_hold():
     proc = _lint(REPO)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "4 kept, 0 broken" in proc.stdout
+    assert "7 kept, 0 broken" in proc.stdout
 
 
 def test_the_import_contracts_catch_violations(tmp_path):
     shutil.copytree(REPO / "stt", tmp_path / "stt", ignore=shutil.ignore_patterns("__pycache__"))
     shutil.copy(REPO / "pyproject.toml", tmp_path)
+    # One import per contract: the four never-rules, an upward import that also closes a cycle
+    # (the layers and the acyclic contracts), and the logs importing the certificate.
     for module, line in (("options", "import casadi"), ("certificate", "from . import synthesis"),
-                         ("effort", "from . import simulator"), ("records", "import workflow.scripts")):
+                         ("effort", "from . import simulator"), ("records", "import workflow.scripts"),
+                         ("task", "from . import scenario"), ("mcapread", "from . import verdicts")):
         with open(tmp_path / "stt" / f"{module}.py", "a") as f:
             f.write(f"\n{line}  # noqa\n")
     proc = _lint(tmp_path, pythonpath=tmp_path)
     assert proc.returncode != 0
-    assert "0 kept, 4 broken" in proc.stdout, proc.stdout
+    assert "0 kept, 7 broken" in proc.stdout, proc.stdout
 
 
 def _modules_loaded(code: str) -> set[str]:
@@ -131,3 +133,23 @@ def test_references_point_to_the_design_doc(path):
     assert "DESIGN.md" not in text
     for n in re.findall(r"docs/design\.md section (\d+)", text):
         assert f"\n## {n}. " in (REPO / "docs" / "design.md").read_text(), f"{path}: section {n} does not exist"
+
+
+def _contract_layers() -> list[list[str]]:
+    import tomllib
+
+    doc = tomllib.loads((REPO / "pyproject.toml").read_text())
+    contract = next(c for c in doc["tool"]["importlinter"]["contracts"] if c["type"] == "layers")
+    return [[m.strip() for m in layer.split(":")] for layer in contract["layers"]]
+
+
+def test_the_design_documents_the_layers_contract_and_every_module_is_in_it():
+    layers = _contract_layers()
+    text = (REPO / "docs" / "design.md").read_text()
+    block = re.search(r"<!-- layers:[^\n]*-->\n```\n(.*?)```", text, re.S).group(1)
+    documented = [[m.strip() for m in line[23:].split(",")] for line in block.strip().splitlines()]
+    assert documented == layers
+    listed = {m for layer in layers for m in layer}
+    present = {p.stem for p in (REPO / "stt").glob("*.py") if p.stem != "__init__"}
+    present |= {p.name for p in (REPO / "stt").iterdir() if (p / "__init__.py").is_file()}
+    assert present == listed, {"not in a layer": sorted(present - listed), "gone": sorted(listed - present)}

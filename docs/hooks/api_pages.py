@@ -21,14 +21,14 @@ PACKAGE = Path(__file__).resolve().parents[2] / "stt"
 #: Navigation section -> modules of ``stt`` documented in it.
 MODULES = {
     "API": ["api", "scenario", "methods"],
-    "Problem": ["task", "config", "options", "overrides", "bernstein", "tube", "actuator"],
-    "Synthesis": ["synthesis", "synthesis_parts", "synthesis_adaptive", "avoidance", "baseline", "certificate", "separation", "recovery"],
+    "Problem": ["task", "config", "schema", "options", "overrides", "bernstein", "tube", "actuator"],
+    "Synthesis": ["synthesis", "synthesis_nlp", "synthesis_parts", "avoidance", "baseline", "certificate", "verdicts", "separation", "recovery"],
     "Simulation": ["systems", "disturbance", "control", "simulator", "records", "robustness", "replay"],
     "N-th order": ["backstepping", "stage_bounds", "synthesis_stages", "certificate_stages"],
     "Logs": ["mcaplog", "mcapread", "foxglove", "effort", "effort_limit", "compare"],
     "Results": ["plotting", "report", "reproduction", "latex", "sweep"],
-    "Populations": ["population", "population_study", "population_claims", "population_plots"],
-    "Plumbing": ["cli", "jobs", "inputs", "atomic", "jsonsafe", "errors"],
+    "Populations": ["population", "population_methods", "population_study", "population_claims", "population_plots"],
+    "Plumbing": ["cli", "jobs", "inputs", "atomic", "jsonsafe", "errors", "names", "version"],
 }
 
 
