@@ -125,7 +125,7 @@ def test_premises_that_fail_name_their_key(config):
 
 # --------------------------------------------------------------------------- the property
 
-_BOUNDS = SystemBounds(f_up=(0.0, 0.0), g_up=(1.0, 1.0), g_low=(1.0, 1.0), d_up=(0.1, 0.2), p2=(0.0, 0.0))
+_BOUNDS = SystemBounds(f_up=(0.0, 0.0), g_up=(1.0, 1.0), g_low=(1.0, 1.0), d_up=(0.1, 0.2), p2=(0.0, 0.0), g_off=(0.0, 0.0))
 
 
 def _tight_tube(seed: int, mode: str, offset: float, hold: float = 0.02, w_min: float = 0.3):
