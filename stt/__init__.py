@@ -12,9 +12,15 @@ stays light::
 
 __version__ = "0.1.0"
 
-__all__ = ["load_scenario", "synthesize", "certify", "simulate", "tabulate", "Scenario", "methods"]
+__all__ = ["load_scenario", "synthesize", "certify", "simulate", "tabulate", "diagnose", "load_tube", "Scenario",
+           "methods"]
 
-_API = {"load_scenario", "synthesize", "certify", "simulate", "tabulate"}
+_API = {"load_scenario", "synthesize", "certify", "simulate", "tabulate", "diagnose", "load_tube"}
+
+
+def __dir__():
+    """The public API (``__all__``) beside the module's own names, without loading anything."""
+    return sorted(set(__all__) | {"__version__"} | {k for k in globals() if k.startswith("__")})
 
 
 def __getattr__(name):

@@ -27,18 +27,22 @@ from . import methods
 from .methods import MethodResult
 from .scenario import Scenario
 
-__all__ = ["load_scenario", "synthesize", "certify", "simulate", "tabulate", "load_tube"]
+__all__ = ["load_scenario", "synthesize", "certify", "simulate", "tabulate", "load_tube", "diagnose", "u_max_warnings"]
 
 
 def load_scenario(source, *, overrides: Mapping[str, Any] | None = None) -> Scenario:
-    """A :class:`~stt.scenario.Scenario` from a YAML file or a mapping, validated first
-    (``overrides``: ``{dotted key: value}``, applied before validation)."""
-    from .config import load_config, validate_config
+    """A :class:`~stt.scenario.Scenario` from a YAML file, a list of YAML layers (later wins,
+    over the paper's defaults when partial: :mod:`stt.layers`) or a mapping, validated first
+    (``overrides``: ``{dotted key: value}``, applied before validation; the CLI's ``--set``)."""
+    from .config import validate_config
+    from .layers import load_layers
     from .overrides import apply
 
     if isinstance(source, Mapping):
         return Scenario.from_config(validate_config(apply(source, overrides or {})))
-    return replace(Scenario.from_config(load_config(source, overrides=overrides)), source=str(source))
+    paths = [source] if isinstance(source, (str, Path)) else list(source)
+    return replace(Scenario.from_config(load_layers(paths, overrides=overrides)), source=str(paths[-1]),
+                   sources=tuple(str(p) for p in paths))
 
 
 def _check_out(out, scenario: Scenario | None = None, *inputs) -> None:
@@ -50,7 +54,7 @@ def _check_out(out, scenario: Scenario | None = None, *inputs) -> None:
         return
     named = {f"input {i + 1}": p for i, p in enumerate(inputs) if isinstance(p, (str, Path))}
     if scenario is not None:
-        named["config"] = scenario.source
+        named.update({f"config {i + 1}": p for i, p in enumerate(scenario.sources or (scenario.source,))})
     check_outputs({"out": out}, named)
 
 
@@ -103,13 +107,21 @@ def check_method_block(block, *, tube, where: str) -> dict | None:
 def synthesize(scenario: Scenario, *, method: str, out=None) -> MethodResult:
     """Synthesize a tube with the registered ``method``; with ``out``, write ``stt-tube/1`` JSON.
 
-    Raises :class:`stt.errors.SynthesisError` (nothing is written) when the task is infeasible.
+    Raises :class:`stt.errors.SynthesisError` (nothing is written) when the task is infeasible;
+    for ``proposed`` its ``diagnosis`` holds the lines of :func:`diagnose`.
     The returned stats keep the wall-clock times; the file does not, so the same config
     gives a byte-identical tube.
     """
+    from .errors import SynthesisError
+
     impl = methods.get(method)
     _check_out(out, scenario)
-    result = impl.synthesize(scenario)
+    try:
+        result = impl.synthesize(scenario)
+    except SynthesisError as exc:
+        if method == "proposed" and not exc.diagnosis:
+            exc.diagnosis = tuple(diagnose(scenario))
+        raise
     stats = dict(result.stats)
     timings = {k: v for k, v in stats.items() if k.endswith("_time_s")}
     tube = replace(result.tube, stats={k: v for k, v in stats.items() if k not in timings})
@@ -117,6 +129,21 @@ def synthesize(scenario: Scenario, *, method: str, out=None) -> MethodResult:
     if out is not None:
         tube.save(out, extra={"task": scenario.task.to_dict(), "method": block})
     return MethodResult(tube=tube, stats=stats, method=block)
+
+
+def diagnose(scenario: Scenario) -> list[str]:
+    """Why the proposed synthesis finds no tube for the scenario, in its terms (:mod:`stt.diagnosis`):
+    one line per failed check, naming the key to change and a value that would pass it, or
+    why no check fails. ``synthesize`` attaches them to its ``SynthesisError`` as ``diagnosis``."""
+    from .diagnosis import diagnose as checks
+    from .diagnosis import explain
+
+    options = scenario.options_for("proposed")
+    try:
+        condition = scenario.actuator_condition(options.alpha_mode, w_min=options.w_min)
+    except ValueError as exc:
+        return [f"the actuator row cannot be formed: {exc}"]
+    return explain(checks(scenario.task, options, condition), options)
 
 
 def load_tube(path) -> MethodResult:
@@ -201,10 +228,14 @@ def _check_tube_for_task(tube, task, *, source) -> None:
         raise ValueError(f"{source}: the tube has {tube.m} axes, the config's task has {task.m}")
 
 
-def simulate(scenario: Scenario, tube, *, saturated: bool = False, method: str | None = None, out=None):
+def simulate(scenario: Scenario, tube, *, saturated: bool = False, method: str | None = None, out=None,
+             record_warnings: bool = False):
     """Track ``tube`` (a result or a tube file) with the PPC on the scenario's system model;
     with ``out``, write the MCAP log (labelled ``method``, default the tube's method).
-    Returns the :class:`~stt.records.SimulationLog`."""
+    Returns the :class:`~stt.records.SimulationLog`.
+
+    ``record_warnings`` (``stt simulate`` sets it) keeps :func:`u_max_warnings` in the log's
+    metadata; the workflow leaves it off, so its logs keep the bytes of the paper run."""
     from .simulator import simulate as run
 
     _check_out(out, scenario, tube)
@@ -220,8 +251,28 @@ def simulate(scenario: Scenario, tube, *, saturated: bool = False, method: str |
         write_log(out, log, method=method or label or "tube", task=scenario.task, tube=the_tube,
                   config=dict(scenario.config), solver_stats=the_tube.stats,
                   controller="saturated" if saturated else "unsaturated",
-                  replaced_by=(record.method or {}).get("replaced_by"))
+                  replaced_by=(record.method or {}).get("replaced_by"),
+                  warnings=u_max_warnings(log, scenario.require("u_max")) if record_warnings else ())
     return log
+
+
+def u_max_warnings(log, u_max) -> list[dict]:
+    """Where the run's input left the actuator limit, ``max_t |u_i(t)| > u_max_i``, one entry
+    per axis (``kind``, ``axis`` from 0, ``max_abs_u``, ``u_max``, ``t`` of the peak); empty
+    when the run stays within ``u_max``. The run itself is not refused: the tube's claim that
+    ``u_max`` suffices is what fails (``stt simulate`` warns on stderr)."""
+    import numpy as np
+
+    u = np.abs(np.asarray(log.u, dtype=float))
+    if u.size == 0:
+        return []
+    out = []
+    for i, limit in enumerate(u_max):
+        k = int(np.argmax(u[:, i]))
+        if u[k, i] > float(limit):
+            out.append({"kind": "u_max_exceeded", "axis": i, "max_abs_u": float(u[k, i]), "u_max": float(limit),
+                        "t": float(log.t[k])})
+    return out
 
 
 def tabulate(logs: Mapping[str, Any], *, csv=None, tex=None):

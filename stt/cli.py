@@ -1,4 +1,7 @@
-"""The ``stt`` command line: ``synthesize``, ``verify``, ``simulate``, ``table``, ``compare``.
+"""The ``stt`` command line: ``init``, ``synthesize``, ``verify``, ``simulate``, ``export``, ``table``, ``compare``.
+
+Every command that reads a config takes ``--config`` once or more (layers, later wins, a
+partial one laid over the paper's defaults: :mod:`stt.layers`) and ``--set KEY=VALUE``.
 
 Exit codes: 0 success; 1 a result that does not hold (a failed certificate, an
 infeasible synthesis, a refused log, a run that left its tube); 2 bad input (config,
@@ -26,8 +29,14 @@ METHOD_HELP = (f"proposed: the paper's NLP; das: the Das et al. Z3 baseline; or 
 
 def _scenario(args):
     from .api import load_scenario
+    from .layers import parse_sets
 
-    return load_scenario(args.config)
+    return load_scenario(args.config, overrides=parse_sets(args.set))
+
+
+def _configs(args) -> dict:
+    """The ``--config`` layers as the inputs no output may overwrite."""
+    return {("--config" if len(args.config) == 1 else f"--config {i + 1}"): p for i, p in enumerate(args.config)}
 
 
 def _check_method(name) -> None:
@@ -44,22 +53,33 @@ def _cmd_synthesize(args) -> int:
     from .api import synthesize
 
     _check_method(args.method)
-    check_outputs({"--out": args.out}, {"--config": args.config})
+    check_outputs({"--out": args.out}, _configs(args))
     stats = synthesize(_scenario(args), method=args.method, out=args.out).stats
     keys = ("status", "iterations", "solve_time_s", "n_constraints")
     print(f"{args.method}: wrote {args.out} (" + ", ".join(f"{k}={stats[k]}" for k in keys if k in stats) + ")")
     return 0
 
 
+def _verify_row(name, cond, not_sufficient) -> str:
+    """One row of ``stt verify``: a condition with its signed margin (positive = holds; for
+    ``width`` the worst width minus ``w_min``), or an information row (``info``) with its value."""
+    from .certificate import INFORMATIONAL
+
+    when = f" at t={cond.when_s:.4f}s" if cond.when_s is not None else ""
+    if cond.detail == INFORMATIONAL:
+        return f"info  {name:24s} value={cond.worst:+.6g}{when}"
+    mark = ("met" if name in not_sufficient else "pass") if cond.passed else "FAIL"
+    return f"{mark:4s}  {name:24s} margin={cond.data.get('margin', cond.worst):+.6g}{when}"
+
+
 def _cmd_verify(args) -> int:
     from .api import certify
 
     _check_method(args.method)
-    check_outputs({"--out": args.out}, {"--config": args.config, "--tube": args.tube})
+    check_outputs({"--out": args.out}, {**_configs(args), "--tube": args.tube})
     cert = certify(_scenario(args), args.tube, method=args.method, out=args.out)
     for name, cond in cert.conditions.items():
-        mark = ("met" if name in cert.not_sufficient else "pass") if cond.passed else "FAIL"
-        print(f"{mark:4s}  {name:24s} worst={cond.worst:+.6g}" + (f" at t={cond.when_s:.4f}s" if cond.when_s is not None else ""))
+        print(_verify_row(name, cond, cert.not_sufficient))
     print(f"certificate: {'PASSED' if cert.passed else 'FAILED'} -> {args.out}")
     if cert.passed and not cert.proved:
         print("guarantee: not proved: " + ", ".join(cert.not_sufficient) + " holds in a reading that is not sufficient "
@@ -68,17 +88,63 @@ def _cmd_verify(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    from .api import simulate
+    from .api import simulate, u_max_warnings
 
-    check_outputs({"--out": args.out}, {"--config": args.config, "--tube": args.tube})
+    check_outputs({"--out": args.out}, {**_configs(args), "--tube": args.tube})
     method = args.method or Path(args.tube).stem
-    log = simulate(_scenario(args), args.tube, saturated=args.saturated, method=method, out=args.out)
+    scenario = _scenario(args)
+    log = simulate(scenario, args.tube, saturated=args.saturated, method=method, out=args.out, record_warnings=True)
     peak = abs(log.u).max(axis=0).round(4).tolist() if len(log.t) else "n/a (no sample)"
     print(f"{method}: {len(log.t)} samples, status {log.status}, max|u| = {peak} -> {args.out}")
     for ev in log.events:
         print(f"event: {ev['kind']} at t={ev['t']:.4f}s axis {ev['axis']} (e={ev['e']:+.4f})")
+    for w in u_max_warnings(log, scenario.require("u_max")):  # a claim that fails; the exit code stays the run's
+        print(f"stt simulate: warning: axis {w['axis']}: max|u| = {w['max_abs_u']:.4g} exceeds controller.u_max"
+              f"[{w['axis']}] = {w['u_max']:g} (at t={w['t']:.4f}s); the tube's actuator claim does not hold for this "
+              f"run (recorded in the log's metadata as warnings)", file=sys.stderr)
     # The log is written either way: a run that leaves its tube is a result, and it does not hold.
     return 0 if log.status == "completed" else 1
+
+
+def _cmd_init(args) -> int:
+    from .atomic import atomic_write_text
+    from .inputs import check_output_path
+    from .layers import task_template
+
+    check_output_path(args.out, "--out")
+    if Path(args.out).exists() and not args.force:
+        raise InputError(args.out, "exists; refusing to replace a task file (--force replaces it)")
+    atomic_write_text(args.out, task_template(Path(args.out).name))
+    print(f"wrote {args.out}: the paper's task, to edit; every command lays it over the paper's defaults "
+          f"(stt synthesize --config {args.out} --method proposed --out tube.json)")
+    return 0
+
+
+def _cmd_export(args) -> int:
+    import contextlib
+
+    from .atomic import atomic_path
+    from .export import csv_text, json_doc
+    from .jsonsafe import json_safe
+    from .tube import load_tube
+
+    if args.csv is None and args.json is None:
+        raise InputError("stt export", "give --csv FILE, --json FILE or both")
+    check_outputs({"--csv": args.csv, "--json": args.json}, {"TUBE": args.tube})
+    tube = load_tube(args.tube)
+    texts = {}
+    if args.csv is not None:
+        texts[args.csv] = csv_text(tube, args.step)
+    if args.json is not None:
+        import json
+
+        texts[args.json] = json.dumps(json_safe(json_doc(tube, args.step, source=Path(args.tube).name)),
+                                      allow_nan=False) + "\n"
+    with contextlib.ExitStack() as stack:  # both or neither
+        for path, text in texts.items():
+            stack.enter_context(atomic_path(path)).write_text(text, encoding="utf-8")
+    print(f"exported {args.tube}: {tube.m} axes, step {args.step:g} s -> " + ", ".join(texts))
+    return 0
 
 
 def _parse_logs(items) -> dict:
@@ -120,19 +186,35 @@ def _cmd_compare(args) -> int:
     return 0
 
 
+CONFIG_HELP = ("YAML config or task file; repeat to layer files (later wins); a partial file is laid over the "
+               "paper's defaults (config/config.yaml; see stt init)")
+SET_HELP = "KEY=VALUE: set a dotted config key to a YAML value after the files (repeatable), e.g. synthesis.proposed.w_min=0.3"
+
+
+def _config_options(p) -> None:
+    p.add_argument("--config", required=True, action="append", metavar="FILE", help=CONFIG_HELP)
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help=SET_HELP)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="stt", description="Actuator-aware spatiotemporal tubes: synthesis, certificate, simulation, effort.")
     sub = parser.add_subparsers(dest="command", required=True)
 
+    p = sub.add_parser("init", help="write a commented task file to edit", description="Write the paper's task as a "
+                       "commented YAML file that every command lays over the paper's defaults.")
+    p.add_argument("--out", required=True, help="task file to write (e.g. my_task.yaml)")
+    p.add_argument("--force", action="store_true", help="replace an existing file")
+    p.set_defaults(func=_cmd_init)
+
     p = sub.add_parser("synthesize", help="synthesize a tube (stt-tube/1 JSON)", description="Synthesize a tube for the config's task.")
-    p.add_argument("--config", required=True, help="YAML config (see config/config.yaml)")
+    _config_options(p)
     p.add_argument("--method", required=True,
                    help=f"a registered tube method ({METHOD_HELP})")
     p.add_argument("--out", required=True, help="tube JSON to write")
     p.set_defaults(func=_cmd_synthesize)
 
     p = sub.add_parser("verify", help="certify a tube for all t", description="All-t certificate of a tube; exit 1 when a condition fails.")
-    p.add_argument("--config", required=True)
+    _config_options(p)
     p.add_argument("--tube", required=True, help="stt-tube/1 JSON")
     p.add_argument("--out", required=True, help="certificate JSON to write")
     p.add_argument("--method", help="certify with this method's width bound and actuator reading (for a tube file "
@@ -140,12 +222,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_verify)
 
     p = sub.add_parser("simulate", help="track a tube with the PPC and write an MCAP log", description="Simulate the PPC on the config's system model (system.model).")
-    p.add_argument("--config", required=True)
+    _config_options(p)
     p.add_argument("--tube", required=True)
     p.add_argument("--out", required=True, help="MCAP log to write")
     p.add_argument("--saturated", action="store_true", help="use the saturated law -u_max (2/pi) arctan(K eps) instead of -K eps")
     p.add_argument("--method", help="label stored in the log (default: the tube file's stem)")
     p.set_defaults(func=_cmd_simulate)
+
+    p = sub.add_parser("export", help="sample a tube's bounds to CSV or JSON", description="The tube's lower and "
+                       "upper bounds per axis at t = 0, step, ..., t_c, for other tools.")
+    p.add_argument("tube", metavar="TUBE", help="stt-tube/1 JSON")
+    p.add_argument("--csv", help="CSV to write: t, lower_1, upper_1, lower_2, upper_2, ...")
+    p.add_argument("--json", help="JSON to write (stt-tube-samples/1)")
+    p.add_argument("--step", type=float, default=0.01, help="sampling step in s (default 0.01; t_c is always sampled)")
+    p.set_defaults(func=_cmd_export)
 
     p = sub.add_parser("table", help="effort table from MCAP logs", description="min / max / sum of squares per input from logs.")
     p.add_argument("logs", nargs="+", help="LABEL=LOG.mcap (or LOG.mcap, labelled by its stem)")
@@ -169,6 +259,8 @@ def main(argv=None) -> int:
         return 2
     except (SynthesisError, LogError) as exc:
         print(f"stt {args.command}: error: {exc}", file=sys.stderr)
+        for line in getattr(exc, "diagnosis", ()):
+            print(f"stt {args.command}: diagnosis: {line}", file=sys.stderr)
         return 1
     except (ValueError, InputError) as exc:
         print(f"stt {args.command}: error: {exc}", file=sys.stderr)

@@ -222,6 +222,7 @@ def _run_checks(scenario) -> None:
         raise ValueError(
             f"simulation.control_period: {period} s does not divide task.t_c = {t_c} s "
             f"({ratio:.6g} periods); the run would stop short of t_c without its last sample"
+            + _period_hint(t_c, period, scenario.simulation.dt)
         )
     for i, (d, b) in enumerate(zip(scenario.simulation.disturbance.sup_norm(), scenario.bounds.d_up)):
         if d > b + 1e-12:
@@ -229,6 +230,16 @@ def _run_checks(scenario) -> None:
                 f"simulation.disturbance: |d_{i + 1}| reaches {d:g} above system.d_up[{i}] = {b:g}, the bound "
                 "the tube is synthesized for (Assumption 2); raise system.d_up or lower the disturbance"
             )
+
+
+def _period_hint(t_c: float, period: float, dt: float) -> str:
+    """The longest period up to ``period`` that divides ``t_c`` and is a multiple of ``dt``."""
+    for n in range(math.ceil(t_c / period - 1e-9), math.ceil(t_c / period) + 1000):
+        candidate = t_c / n
+        steps = candidate / dt
+        if abs(steps - round(steps)) <= 1e-9 * max(1.0, steps):
+            return f"; e.g. simulation.control_period: {candidate:.6g}"
+    return ""
 
 
 def load_config(path, *, overrides: Mapping[str, Any] | None = None) -> dict:

@@ -9,7 +9,8 @@ class SynthesisError(RuntimeError):
     """A tube synthesis failed: infeasible, or the solver stopped without a solution.
 
     ``status`` is the solver's own status string; ``violated`` names the constraint
-    groups that the returned point does not satisfy (empty when unknown).
+    groups that the returned point does not satisfy (empty when unknown); ``diagnosis``,
+    the reasons in the task's terms (:func:`stt.api.diagnose`), one line each.
     """
 
     def __init__(self, message: str, *, status: str = "", violated: tuple[str, ...] = (), stats: dict | None = None):
@@ -17,6 +18,7 @@ class SynthesisError(RuntimeError):
         self.status = status
         self.violated = tuple(violated)
         self.stats = dict(stats or {})
+        self.diagnosis: tuple[str, ...] = ()
 
 
 class SynthesisTimeout(SynthesisError):

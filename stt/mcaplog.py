@@ -20,7 +20,10 @@ The contract other people rely on:
   row, the entity ``tube`` (the box ``c(t) +- w(t)``) replacing the previous one.
 * A metadata record ``stt`` (method, controller, status, saturated, config,
   solver_stats, task, tube, versions; JSON strings where structured) and the config as
-  the attachment ``config.yaml``.
+  the attachment ``config.yaml``. A run whose input left ``|u_i| <= u_max_i`` also has
+  ``warnings``, a JSON list of ``{"kind": "u_max_exceeded", "axis", "max_abs_u", "u_max",
+  "t"}`` (the status stays the tracking verdict); a run within ``u_max`` has no such key,
+  so its bytes are those of a log written without the check.
 * No NaN or Infinity: :func:`write_log` raises ``ValueError`` naming the topic or key.
 
 Every reader makes one full pass with CRC checks on: the chunk CRCs, the data-section
@@ -36,7 +39,7 @@ import importlib.util
 import json
 import math
 import platform
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import mcap
 import numpy as np
@@ -241,7 +244,8 @@ def _versions(compressor: str) -> dict:
     return versions
 
 
-def _metadata(log, *, method, task, tube, config, solver_stats, controller, compressor, replaced_by=None) -> dict[str, str]:
+def _metadata(log, *, method, task, tube, config, solver_stats, controller, compressor, replaced_by=None,
+              warnings=()) -> dict[str, str]:
     values = {
         "config": config,
         "solver_stats": solver_stats or {},
@@ -253,6 +257,8 @@ def _metadata(log, *, method, task, tube, config, solver_stats, controller, comp
     record = {"method": str(method), "controller": str(controller), "status": log.status}
     if replaced_by is not None:
         record["replaced_by"] = str(replaced_by)
+    if warnings:
+        record["warnings"] = _dumps(list(warnings), f"metadata {METADATA_NAME}.warnings")
     record.update({key: _dumps(value, f"metadata {METADATA_NAME}.{key}") for key, value in values.items()})
     return record
 
@@ -268,11 +274,14 @@ def write_log(
     solver_stats: dict | None = None,
     controller: str = "unsaturated",
     replaced_by: str | None = None,
+    warnings: Sequence[Mapping[str, Any]] = (),
 ) -> None:
     """Write ``log`` as an MCAP file at ``path`` (docs/design.md section 5), atomically.
 
     ``replaced_by``: the plugin module that replaced the built-in method of the tube, kept
-    in the metadata record (absent for the package's own methods).
+    in the metadata record (absent for the package's own methods); ``warnings``: where a
+    claim of the run fails without failing the run (:func:`stt.api.u_max_warnings`), kept as
+    the record's ``warnings`` (absent when empty).
 
     Everything is encoded (and checked for NaN / Infinity) before the file is opened, so
     a ``ValueError`` leaves no file behind; the same inputs give byte-identical files.
@@ -290,6 +299,7 @@ def write_log(
         controller=controller,
         compressor=compressor,
         replaced_by=replaced_by,
+        warnings=warnings,
     )
     config_yaml = yaml.safe_dump(json.loads(record["config"]), sort_keys=False).encode()
     schemas = {

@@ -258,6 +258,11 @@ def _decode_metadata(path, contents: _Contents) -> dict:
             decoded[key] = json.loads(record[key])
         except ValueError:
             raise LogError(path, f"metadata {METADATA_NAME}.{key} is not valid JSON") from None
+    if "warnings" in record:  # only a run whose input exceeded u_max (stt.mcaplog)
+        try:
+            decoded["warnings"] = json.loads(record["warnings"])
+        except ValueError:
+            raise LogError(path, f"metadata {METADATA_NAME}.warnings is not valid JSON") from None
     return decoded
 
 

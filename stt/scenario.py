@@ -80,6 +80,8 @@ class Scenario:
     methods: tuple[str, ...] = ()
     #: The config file it was loaded from (:func:`stt.load_scenario`), an input no output may overwrite.
     source: str | None = None
+    #: Every config layer read (:mod:`stt.layers`), in order; ``source`` is the last.
+    sources: tuple[str, ...] = ()
 
     @classmethod
     def from_config(cls, config: Mapping[str, Any]) -> "Scenario":

@@ -21,11 +21,11 @@ PACKAGE = Path(__file__).resolve().parents[2] / "stt"
 #: Navigation section -> modules of ``stt`` documented in it.
 MODULES = {
     "API": ["api", "scenario", "methods"],
-    "Problem": ["task", "config", "options", "overrides", "bernstein", "tube", "actuator"],
-    "Synthesis": ["synthesis", "synthesis_parts", "synthesis_adaptive", "avoidance", "baseline", "certificate", "separation", "recovery"],
+    "Problem": ["task", "config", "options", "overrides", "layers", "bernstein", "tube", "actuator"],
+    "Synthesis": ["synthesis", "synthesis_parts", "synthesis_adaptive", "avoidance", "baseline", "certificate", "separation", "recovery", "diagnosis"],
     "Simulation": ["systems", "disturbance", "control", "simulator", "records", "robustness", "replay"],
     "N-th order": ["backstepping", "stage_bounds", "synthesis_stages", "certificate_stages"],
-    "Logs": ["mcaplog", "mcapread", "foxglove", "effort", "effort_limit", "compare"],
+    "Logs": ["mcaplog", "mcapread", "foxglove", "effort", "effort_limit", "compare", "export"],
     "Results": ["plotting", "report", "reproduction", "latex", "sweep"],
     "Populations": ["population", "population_study", "population_claims", "population_plots"],
     "Plumbing": ["cli", "jobs", "inputs", "atomic", "jsonsafe", "errors"],
