@@ -32,6 +32,9 @@ plugins:
             filters: ["!^_"]
             show_if_no_docstring: false
             heading_level: 2
+            # Sphinx roles (:class:`X`) rendered as code, not literally (docs/hooks/sphinx_roles.py).
+            extensions:
+              - docs/hooks/sphinx_roles.py:SphinxRoles
 markdown_extensions:
   - admonition
   - pymdownx.superfences

@@ -289,18 +289,8 @@ def write_log(
     m, n = _check_shapes(log, task)
     messages = _messages(log, task)
     kind, compressor = _compression()
-    record = _metadata(
-        log,
-        method=method,
-        task=task,
-        tube=tube,
-        config=config,
-        solver_stats=solver_stats,
-        controller=controller,
-        compressor=compressor,
-        replaced_by=replaced_by,
-        warnings=warnings,
-    )
+    record = _metadata(log, method=method, task=task, tube=tube, config=config, solver_stats=solver_stats,
+                       controller=controller, compressor=compressor, replaced_by=replaced_by, warnings=warnings)
     config_yaml = yaml.safe_dump(json.loads(record["config"]), sort_keys=False).encode()
     schemas = {
         **_series_schemas(m, n),

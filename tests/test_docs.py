@@ -38,6 +38,22 @@ def test_api_docs_build_strict(tmp_path):
     latex = (site / "reference/latex/index.html").read_text()
     assert "compile_pdf" in latex and "overfull box" in latex  # rendered from the docstrings
     assert (site / "tutorial/index.html").is_file()
+    literal = {str(p.relative_to(site)): LITERAL_ROLE.findall(p.read_text()) for p in (site / "reference").rglob("*.html")}
+    assert not {k: v for k, v in literal.items() if v}, "Sphinx roles rendered literally"
+    assert "A <code>Scenario</code> from" in (site / "reference/api/index.html").read_text()  # :class:`~stt...Scenario`
+
+
+#: A Sphinx role as Markdown leaves it: the role's name before the code (``:class:<code>X</code>``).
+LITERAL_ROLE = re.compile(r":(?:py:)?(?:class|func|mod|meth|data|attr|exc|obj|const):(?:<code>|`)")
+
+
+def test_sphinx_roles_become_code_as_sphinx_shows_them():
+    spec = importlib.util.spec_from_file_location("sphinx_roles", REPO / "docs/hooks/sphinx_roles.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    text = ":class:`~stt.scenario.Scenario`, :func:`stt.inputs.check_outputs`, :data:`the limit <stt.export.MAX_SAMPLES>`"
+    assert module.plain(text) == "``Scenario``, ``stt.inputs.check_outputs``, ``the limit``"
+    assert not LITERAL_ROLE.search(module.plain(":mod:`stt.api` and :meth:`Box.center`").replace("``", "`"))
 
 
 def test_a_module_missing_from_the_list_fails_the_strict_build(tmp_path):

@@ -28,7 +28,7 @@ MODULES = {
     "Logs": ["mcaplog", "mcapread", "foxglove", "effort", "effort_limit", "compare", "export"],
     "Results": ["plotting", "report", "reproduction", "latex", "sweep"],
     "Populations": ["population", "population_study", "population_claims", "population_plots"],
-    "Plumbing": ["cli", "jobs", "inputs", "atomic", "jsonsafe", "errors"],
+    "Plumbing": ["cli", "jobs", "inputs", "atomic", "jsonsafe", "errors", "names"],
 }
 
 
