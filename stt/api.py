@@ -68,7 +68,7 @@ def _method_block(name: str, scenario: Scenario) -> dict:
 
 #: The keys of a tube file's ``method`` block; ``replaced_by`` only for a built-in a plugin replaced.
 BLOCK_KEYS = ("name", "w_min", "alpha_mode", "replaced_by")
-ALPHA_MODES = ("paper", "conservative")
+ALPHA_MODES = ("paper", "conservative", "sound")  # stt.actuator.ALPHA_MODES
 
 
 def check_method_block(block, *, tube, where: str) -> dict | None:

@@ -94,6 +94,10 @@ def test_tutorial_commands_run_as_printed(tmp_path):
     assert json.loads((work / "das.cert.json").read_text())["passed"] is False
     assert "das: the certificate failed (exit 1)" in outputs[2]  # what section 3 says
     assert "das: 251 samples, status completed" in outputs[3]  # section 4: both runs stay in their tubes
+    assert "guarantee: not proved" in outputs[2] and json.loads((work / "sound.cert.json").read_text())["proved"] is True
+    assert "info  center_speed" in outputs[2] and "margin=" in outputs[2]  # section 3: margins and information rows
+    assert "max|u| = [0.7179, 1.0322]" in outputs[3] and "[1.0351, 4.5285]" in outputs[3]  # the figures section 4 quotes
+    assert "stt simulate: warning: axis 1: max|u| = 1.032 exceeds controller.u_max[1] = 1" in outputs[3]
     for name in ["fig1.png", "fig2.png", "effort.csv", "table.tex", "results/my-task/effort.csv",
                  "paper_figures/my-task/fig1.png", "paper_figures/my-task/table.tex"]:  # fmt: skip
         assert (work / name).stat().st_size > 0, name
