@@ -12,8 +12,8 @@ Over the paper's defaults, a task that moves ``y(0)`` (``task.y0``, else the cen
 ``task.start_set``) also moves the robot's ``x(0)`` (``simulation.initial_state``: the
 output part becomes ``y0``, the rest keeps the paper's), unless a layer sets
 ``simulation.initial_state`` or ``system.model`` itself (eq. ``stt_opt_ic`` reads ``y(0)``
-of the same run); a layer that gives its own ``task.start_set`` without ``task.y0`` starts
-at the centre of that set, not at the paper's ``y0``. ``--set key=value`` (:func:`parse_sets`) is the API's ``overrides``
+of the same run); a layer (or ``--set``) that gives its own ``task.start_set`` without
+``task.y0`` starts at the centre of that set, not at the paper's ``y0``. ``--set key=value`` (:func:`parse_sets`) is the API's ``overrides``
 (:func:`stt.overrides.apply`), applied after the layers and before validation.
 
 :func:`task_template` is what ``stt init`` writes: the paper's task, commented.
@@ -22,6 +22,7 @@ at the centre of that set, not at the paper's ``y0``. ``--set key=value`` (:func
 from __future__ import annotations
 
 import copy
+import functools
 from importlib import resources
 from typing import Any, Mapping, Sequence
 
@@ -70,13 +71,21 @@ def read_layer(path) -> dict:
     return raw
 
 
-def _follow_y0(cfg: dict, layers: Sequence[Mapping]) -> dict:
-    """The paper's ``y(0)`` dropped for a layer's own ``S`` (``y0`` then defaults to the centre of
+def _touches(layers: Sequence[Mapping], overrides: Mapping[str, Any], section: str, key: str) -> bool:
+    """A user layer or an override sets ``section.key`` (or the whole section)."""
+    if any(key in (layer.get(section) or {}) for layer in layers):
+        return True
+    return any(k == section or k == f"{section}.{key}" or k.startswith((f"{section}.{key}[", f"{section}.{key}."))
+               for k in overrides)
+
+
+def _follow_y0(cfg: dict, layers: Sequence[Mapping], overrides: Mapping[str, Any]) -> dict:
+    """The paper's ``y(0)`` dropped for a user's own ``S`` (``y0`` then defaults to the centre of
     ``S``), and ``simulation.initial_state`` moved to ``y(0)`` when only the paper's gives one."""
-    tasks = [layer.get("task") or {} for layer in layers]
-    if any("start_set" in t for t in tasks) and not any("y0" in t for t in tasks):
+    touches = functools.partial(_touches, layers, overrides)
+    if touches("task", "start_set") and not touches("task", "y0"):
         cfg.get("task", {}).pop("y0", None)
-    if any("initial_state" in (layer.get("simulation") or {}) or "model" in (layer.get("system") or {}) for layer in layers):
+    if touches("simulation", "initial_state") or touches("system", "model"):
         return cfg
     task = cfg.get("task") or {}
     y0 = task.get("y0")
@@ -110,12 +119,14 @@ def load_layers(paths, *, overrides: Mapping[str, Any] | None = None) -> dict:
     if not partial and len(paths) == 1:
         return load_config(paths[0], overrides=overrides)
     if partial:
-        cfg = _follow_y0(merge(paper_config(), cfg), layers)
+        cfg = merge(paper_config(), cfg)
         source += " (over the paper's defaults)"
     try:
         cfg = apply(cfg, overrides or {})
     except ValueError as exc:
         raise ConfigError(f"{source}: {exc}") from None
+    if partial:
+        cfg = _follow_y0(cfg, layers, overrides or {})
     return validate_config(cfg, source=source)
 
 

@@ -72,6 +72,10 @@ def test_a_task_with_its_own_start_set_starts_at_its_centre(tmp_path):
     cfg = load_layers(task, overrides={"simulation.control_period": 0.025})
     assert "y0" not in cfg["task"] and cfg["simulation"]["initial_state"] == [0.6, 1.5, 0.0]
     assert stt.load_scenario(task, overrides={"simulation.control_period": 0.025}).task.y0 == (0.6, 1.5)
+    moved = load_layers(task, overrides={"simulation.control_period": 0.025, "task.y0": [0.79, 1.5]})
+    assert moved["simulation"]["initial_state"] == [0.79, 1.5, 0.0]  # x(0) follows a --set y0 too
+    kept = load_layers(task, overrides={"simulation.control_period": 0.025, "simulation.initial_state": [0.5, 1.4, 0.0]})
+    assert kept["simulation"]["initial_state"] == [0.5, 1.4, 0.0]
     with pytest.raises(ConfigError, match=r"control_period: 0\.03 s does not divide task\.t_c = 10 s.*e\.g\. "
                                           r"simulation\.control_period: 0\.025"):
         load_layers(task)
