@@ -1,11 +1,11 @@
-"""The files a user names: reading inputs and checking outputs, with the path in every message.
+"""The files a user names: reading inputs, with the path in every message.
 
 Every loader (config, tube, MCAP log) reads through :func:`read_bytes` / :func:`read_text`,
 so what the operating system reports about a path -- missing, a directory, a symlink
 loop, no permission, not UTF-8 -- reaches the user as one sentence naming the path
-instead of a traceback. :func:`check_outputs` is the command line's guard against
-writing over an input or onto a directory (docs/design.md section 7: bad input exits 2,
-and nothing is written).
+instead of a traceback. Outputs are checked where they are written
+(:func:`stt.atomic.check_outputs`, docs/design.md section 7: bad input exits 2, and
+nothing is written).
 """
 
 from __future__ import annotations
@@ -15,8 +15,6 @@ import os
 import stat
 from pathlib import Path
 from typing import Mapping
-
-#: The longest file name (bytes) of the file systems we write to.
 
 __all__ = ["InputError", "read_bytes", "read_text", "distinct_inputs", "same_file"]
 

@@ -38,6 +38,22 @@ def test_api_docs_build_strict(tmp_path):
     latex = (site / "reference/latex/index.html").read_text()
     assert "compile_pdf" in latex and "overfull box" in latex  # rendered from the docstrings
     assert (site / "tutorial/index.html").is_file()
+    literal = {str(p.relative_to(site)): LITERAL_ROLE.findall(p.read_text()) for p in (site / "reference").rglob("*.html")}
+    assert not {k: v for k, v in literal.items() if v}, "Sphinx roles rendered literally"
+    assert "A <code>Scenario</code> from" in (site / "reference/api/index.html").read_text()  # :class:`~stt...Scenario`
+
+
+#: A Sphinx role as Markdown leaves it: the role's name before the code (``:class:<code>X</code>``).
+LITERAL_ROLE = re.compile(r":(?:py:)?(?:class|func|mod|meth|data|attr|exc|obj|const):(?:<code>|`)")
+
+
+def test_sphinx_roles_become_code_as_sphinx_shows_them():
+    spec = importlib.util.spec_from_file_location("sphinx_roles", REPO / "docs/hooks/sphinx_roles.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    text = ":class:`~stt.scenario.Scenario`, :func:`stt.inputs.check_outputs`, :data:`the limit <stt.export.MAX_SAMPLES>`"
+    assert module.plain(text) == "``Scenario``, ``stt.inputs.check_outputs``, ``the limit``"
+    assert not LITERAL_ROLE.search(module.plain(":mod:`stt.api` and :meth:`Box.center`").replace("``", "`"))
 
 
 def test_a_module_missing_from_the_list_fails_the_strict_build(tmp_path):
@@ -78,6 +94,10 @@ def test_tutorial_commands_run_as_printed(tmp_path):
     assert json.loads((work / "das.cert.json").read_text())["passed"] is False
     assert "das: the certificate failed (exit 1)" in outputs[2]  # what section 3 says
     assert "das: 251 samples, status completed" in outputs[3]  # section 4: both runs stay in their tubes
+    assert "guarantee: not proved" in outputs[2] and json.loads((work / "sound.cert.json").read_text())["proved"] is True
+    assert "info  center_speed" in outputs[2] and "margin=" in outputs[2]  # section 3: margins and information rows
+    assert "max|u| = [0.7179, 1.0322]" in outputs[3] and "[1.0351, 4.5285]" in outputs[3]  # the figures section 4 quotes
+    assert "stt simulate: warning: axis 1: max|u| = 1.032 exceeds controller.u_max[1] = 1" in outputs[3]
     for name in ["fig1.png", "fig2.png", "effort.csv", "table.tex", "results/my-task/effort.csv",
                  "paper_figures/my-task/fig1.png", "paper_figures/my-task/table.tex"]:  # fmt: skip
         assert (work / name).stat().st_size > 0, name
