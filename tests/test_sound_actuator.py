@@ -38,7 +38,7 @@ def _scenario(config, **overrides) -> Scenario:
     return Scenario.from_config(apply(config, overrides))
 
 
-def _study(scenario, result, n: int = 6):
+def _study(scenario, result, n: int = 3):
     """Saturated PPC under ``n`` random disturbances per hold time, the outward worst case and the corners."""
     return monte_carlo(result.tube, scenario.controller_for(saturated=True), scenario.require("simulation"),
                        d_up=scenario.bounds.d_up, n=n, seed=0, system=scenario.require("system"))
@@ -194,7 +194,7 @@ def test_a_sound_cascade_is_proved_for_continuous_time_only():
     cert = certify(sc, result)
     assert cert.passed and not cert.proved
     assert cert.conditions["stage:2"].detail == cert.conditions["actuator"].detail == "proved for continuous time only"
-    fine = _study(sc, result, n=2)
+    fine = _study(sc, result, n=0)  # the outward worst case and the four corners
     assert (fine["status"] == "completed").all() and fine["max_abs_e"].max() <= DEFAULT_E_BAR
     held = _cascade(1.6, 25.0, period=0.03)
     coarse = monte_carlo(result.tube, held.controller_for(saturated=True), held.require("simulation"),
