@@ -41,12 +41,21 @@ def _study(scenario, result, n: int = 6):
                        d_up=scenario.bounds.d_up, n=n, seed=0, system=scenario.require("system"))
 
 
+@pytest.fixture(scope="module")
+def conservative(config):
+    """The paper task at t_c = 5.5 with the conservative reading, per control period: (scenario, tube, certificate)."""
+    out = {}
+    for period in (0.05, 0.001):
+        sc = _scenario(config, **{"task.t_c": 5.5, "simulation.control_period": period,
+                                  "synthesis.proposed.alpha_mode": "conservative"})
+        result = synthesize(sc, method="proposed")
+        out[period] = (sc, result, certify(sc, result))
+    return out
+
+
 @pytest.mark.parametrize("period", [0.05, 0.001])
-def test_the_conservative_reading_meets_its_row_and_loses_the_robot(config, period):
-    sc = _scenario(config, **{"task.t_c": 5.5, "simulation.control_period": period,
-                              "synthesis.proposed.alpha_mode": "conservative"})
-    result = synthesize(sc, method="proposed")
-    cert = certify(sc, result)
+def test_the_conservative_reading_meets_its_row_and_loses_the_robot(conservative, period):
+    sc, result, cert = conservative[period]
     act = cert.conditions["actuator"]
     assert act.passed and act.detail == "met (not sufficient)" and not cert.proved
     assert act.worst == pytest.approx(0.0, abs=1e-6)  # the synthesis puts the tube on the row
@@ -54,6 +63,39 @@ def test_the_conservative_reading_meets_its_row_and_loses_the_robot(config, peri
     outward = runs[runs["kind"] == "outward"]
     assert (outward["status"] == "tube_exit").all()
     assert (runs["status"] == "tube_exit").sum() >= 3
+
+
+def _bernstein(P: np.ndarray, t: np.ndarray, t_c: float) -> np.ndarray:
+    """``sum_k P_k binom(n, k) s^k (1 - s)^(n - k)`` at ``s = t / t_c``, per row of ``P``."""
+    n = P.shape[1] - 1
+    s = t / t_c
+    return P @ np.array([math.comb(n, k) * s**k * (1.0 - s) ** (n - k) for k in range(n + 1)])
+
+
+def _rate(P: np.ndarray, t: np.ndarray, t_c: float) -> np.ndarray:
+    """``d/dt`` of the Bernstein curve: degree ``n - 1`` with control points ``n (P_{k+1} - P_k) / t_c``."""
+    return _bernstein((P.shape[1] - 1) * np.diff(P, axis=1) / t_c, t, t_c)
+
+
+def test_the_conservative_row_binds_on_the_tube_itself(conservative):
+    """The row is active on the tube, not only on the NLP's free rate variables (which on the
+    paper task at 7.5 s say 1.29 where the tube's true speed is 0.62 and 0.75): at 50 ms,
+    ``max_t |cdot_i| - min_t wdot_i`` from the certificate's certified bounds and from the
+    tube's Bernstein derivative sampled on a 1 ms grid (the basis written out here, not
+    through :mod:`stt.bernstein`) equals ``g_low u_max - d_up`` within 1e-6 on every axis."""
+    sc, result, cert = conservative[0.05]
+    act = cert.conditions["actuator"]
+    rhs = np.array([1.0 - 0.075, 1.0 - 0.152])  # g_low u_max - (f_up + d_up)
+    np.testing.assert_allclose(act.data["rhs"], rhs, rtol=0, atol=1e-15)
+    lhs, upper = np.array(act.data["lhs"]), np.array(act.data["lhs_upper_bound"])
+    assert np.all(lhs <= upper) and np.all(upper <= rhs + 1e-6)
+    np.testing.assert_allclose(lhs, rhs, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(upper, rhs, rtol=0, atol=1e-6)
+    C, W = (np.asarray(x, dtype=float) for x in result.tube.bernstein_form())
+    t = np.linspace(0.0, 5.5, 5501)  # 1 ms
+    need = np.abs(_rate(C, t, 5.5)).max(axis=1) - _rate(W, t, 5.5).min(axis=1)
+    np.testing.assert_allclose(need, rhs, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(need, lhs, rtol=0, atol=1e-6)
 
 
 @pytest.mark.parametrize("t_c, period", [(6.5, 0.001), (7.5, 0.03), (7.5, 0.001)])
