@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import difflib
 import json
+import os
 import re
 import shutil
 import subprocess
@@ -30,44 +31,85 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 ALLOWLIST = REPO / "tools" / "mutation_equivalent.json"
-MUTMUT = Path(sys.executable).parent / "mutmut"
 
 # The functions whose every non-equivalent mutant must be killed: the obstacle's
 # separating functions, extents and containment margins, the decision rule and the
-# obstacle condition, and the effort figures. Not here yet (docs/design.md "Mutation
-# testing"): stt.bernstein (the certified minimum's branch and bound still has surviving
-# mutants), the other certificate conditions, report wording and serialization, certify's
-# argument validation, and _rates/_actuator (the actuator condition, being rewritten).
+# obstacle condition, the effort figures, and the proof of the sufficient actuator
+# reading (stt.actuator's row and the certificate's own recomputation of it, its check on
+# the tube's certified rate bounds and the start premise |e(0)| <= e_bar). Methods are
+# named Class.method. Not here yet (docs/design.md "Mutation testing"): stt.bernstein
+# (the certified minimum's branch and bound still has surviving mutants), the other
+# certificate conditions, report wording and serialization, certify's argument
+# validation, and _rates.
 SCOPE = {
     "stt.separation": ["axis_extents", "separating_functions", "box_margins"],
     "stt.effort": ["effort_rows", "effort_of", "peaks"],
-    "stt.certificate": ["_decide", "_obstacle"],
+    "stt.certificate": ["_decide", "_obstacle", "_sound_rhs", "_actuator", "_start_level"],
+    "stt.actuator": ["saturation_level", "_vector", "condition_for", "_leak", "sound_reading",
+                     "ActuatorCondition.need", "ActuatorCondition.margin"],
 }
-CI_SCOPE = SCOPE
+# The test files each run gives mutmut (it then runs, per mutant, only the tests that call
+# the mutated function). The full run reads the module's whole test file; CI reads only
+# tests that take milliseconds each (the slow ones synthesize or sample densely) and still
+# kill every non-equivalent mutant of CI_SCOPE.
+TESTS = ["tests/test_certificate.py", "tests/test_effort.py", "tests/test_separation.py",
+         "tests/test_actuator_rows.py"]
+# CI's subset (.ci/run, at most about 100 s of its 10 min): the certificate's decisions (the
+# decision rule, the obstacle condition and the separating functions it bounds, the sound
+# actuator row it recomputes on its own and its start premise) and the effort figures. The
+# extents and containment margins of stt.separation and stt.actuator's row are enforced by
+# make mutation only (the whole scope takes about 3 min with CI_TESTS on two shared cores).
+CI_SCOPE = {"stt.certificate": SCOPE["stt.certificate"], "stt.effort": SCOPE["stt.effort"],
+            "stt.separation": ["separating_functions"]}
+_SLOW = ["test_certified_bounds_bracket_dense_samples", "test_published_tube_obstacles_clear_with_brute_force_agreement",
+         "test_proposed_synthesis_passes_every_condition"]
+CI_TESTS = TESTS + [arg for name in _SLOW for arg in ("--deselect", f"tests/test_certificate.py::{name}")]
+
+# mutmut (pinned) run in this process with the scope's files and tests in place of
+# pyproject.toml's defaults; pytest's plugin autoload is off (PYTEST_DISABLE_PLUGIN_AUTOLOAD)
+# because scanning the installed distributions for plugins is half of each mutant's cost.
+_LAUNCH = """
+import dataclasses, json, sys
+import mutmut.configuration as configuration
+import mutmut.__main__ as cli
+override = json.loads(sys.argv[1])
+configuration._config = dataclasses.replace(configuration._load_config(), **override)
+sys.argv = ["mutmut", "run", *sys.argv[2:]]
+cli.cli()
+"""
 
 # test failure, pytest internal error, a crash or a timeout of the mutated code (mutmut's -24): all detected
 KILLED = {1, 3, -11, -9, -24, 36}
 SURVIVED = {0}
 
 
+def _mangled(fn: str) -> str:
+    """mutmut's name of a function (``x_f``) or a method ``Class.m`` (``xǁClassǁm``)."""
+    return "xǁ" + "ǁ".join(fn.split(".")) if "." in fn else f"x_{fn}"
+
+
 def _patterns(scope: dict[str, list[str]]) -> list[str]:
-    return [f"{mod}.x_{fn}__mutmut_*" for mod, fns in scope.items() for fn in fns]
+    return [f"{mod}.{_mangled(fn)}__mutmut_*" for mod, fns in scope.items() for fn in fns]
 
 
 def _norm(line: str) -> str:
     return " ".join(line.split())
 
 
+_DEF = re.compile(r"(\s*)def (x(?:_|ǁ)\w+?(?:ǁ\w+)?__mutmut_(?:orig|\d+))\(")
+
+
 def _variants(module: str) -> dict[str, str]:
-    """Source text of every function variant in the mutated copy of ``module``, by name."""
+    """Source text of every function or method variant in the mutated copy of ``module``, by name."""
     text = (REPO / "mutants" / (module.replace(".", "/") + ".py")).read_text()
-    out, name, buf = {}, None, []
+    out, name, indent, buf = {}, None, "", []
     for line in text.splitlines():
-        m = re.match(r"def (x_\w+__mutmut_(?:orig|\d+))\(", line)
-        if m or (name and re.match(r"\S", line) and not line.startswith("def ")):
+        m = _DEF.match(line)
+        ends = name and line.strip() and len(line) - len(line.lstrip()) <= len(indent)
+        if m or ends:
             if name:
                 out[name] = "\n".join(buf)
-            name, buf = (m.group(1), [line]) if m else (None, [])
+            name, indent, buf = (m.group(2), m.group(1), [line]) if m else (None, "", [])
         elif name:
             buf.append(line)
     if name:
@@ -75,11 +117,18 @@ def _variants(module: str) -> dict[str, str]:
     return out
 
 
+def _function(local: str) -> str:
+    """``Class.m`` or ``f`` of a mutant's local name ``xǁClassǁm__mutmut_3`` or ``x_f__mutmut_3``."""
+    base = re.match(r"(.+)__mutmut_(?:orig|\d+)$", local).group(1)
+    return ".".join(base[2:].split("ǁ")) if base.startswith("xǁ") else base[2:]
+
+
 def _describe(module: str, key: str, variants: dict[str, str]) -> dict:
     """``{function, before, after}`` of one mutant: the lines that differ from the original."""
     local = key.rsplit(".", 1)[1]
-    fn = re.match(r"x_(\w+)__mutmut_\d+$", local).group(1)
-    orig = variants[f"x_{fn}__mutmut_orig"].replace(f"x_{fn}__mutmut_orig", fn).splitlines()
+    fn = _function(local)
+    orig_name = f"{_mangled(fn)}__mutmut_orig"
+    orig = variants[orig_name].replace(orig_name, fn).splitlines()
     mut = variants[local].replace(local, fn).splitlines()
     before, after = [], []
     for tag, i1, i2, j1, j2 in difflib.SequenceMatcher(a=orig, b=mut, autojunk=False).get_opcodes():
@@ -87,6 +136,14 @@ def _describe(module: str, key: str, variants: dict[str, str]) -> dict:
             before += orig[i1:i2]
             after += mut[j1:j2]
     return {"module": module, "function": fn, "before": _norm(" ".join(before)), "after": _norm(" ".join(after))}
+
+
+def _mutmut(scope: dict[str, list[str]], tests: list[str], max_children: int) -> subprocess.CompletedProcess:
+    override = {"only_mutate": sorted(f"stt/{mod.split('.', 1)[1].replace('.', '/')}.py" for mod in scope),
+                "pytest_add_cli_args_test_selection": tests}
+    env = dict(os.environ, PYTEST_DISABLE_PLUGIN_AUTOLOAD="1")
+    return subprocess.run([sys.executable, "-c", _LAUNCH, json.dumps(override), "--max-children", str(max_children),
+                           *_patterns(scope)], cwd=REPO, capture_output=True, text=True, env=env)
 
 
 def main() -> int:
@@ -100,8 +157,8 @@ def main() -> int:
     start = time.monotonic()
     if not args.report_only:
         shutil.rmtree(REPO / "mutants", ignore_errors=True)  # no cached verdicts: every mutant is run
-    proc = subprocess.run([str(MUTMUT), "run", "--max-children", str(args.max_children), *_patterns(scope)],
-                          cwd=REPO, capture_output=True, text=True) if not args.report_only else None
+    tests = CI_TESTS if args.ci else TESTS
+    proc = None if args.report_only else _mutmut(scope, tests, args.max_children)
     elapsed = time.monotonic() - start
     if proc is not None and proc.returncode != 0:
         sys.stderr.write(proc.stdout[-4000:] + proc.stderr[-4000:])
@@ -113,21 +170,25 @@ def main() -> int:
     counts = {"total": 0, "killed": 0, "equivalent": 0}
     bad: list[str] = []
     seen: set[tuple] = set()
+    per_module: dict[str, dict[str, int]] = {}
     for module, fns in scope.items():
         meta = json.loads((REPO / "mutants" / (module.replace(".", "/") + ".py.meta")).read_text())
         variants = _variants(module)
+        mine = per_module.setdefault(module, {"total": 0, "killed": 0, "equivalent": 0})
         for key, code in sorted(meta["exit_code_by_key"].items()):
-            match = re.match(r".*\.x_(\w+)__mutmut_\d+$", key)  # methods (xǁClassǁname) are not in SCOPE
-            if not match or match.group(1) not in fns:
+            if not re.search(r"__mutmut_\d+$", key) or _function(key.rsplit(".", 1)[1]) not in fns:
                 continue
             counts["total"] += 1
+            mine["total"] += 1
             if code in KILLED:
                 counts["killed"] += 1
+                mine["killed"] += 1
                 continue
             d = _describe(module, key, variants)
             ident = (d["module"], d["function"], d["before"], d["after"])
             if code in SURVIVED and ident in allow_keys:
                 counts["equivalent"] += 1
+                mine["equivalent"] += 1
                 seen.add(ident)
                 continue
             status = "survived" if code in SURVIVED else f"exit code {code} (not run, no test, or timeout)"
@@ -138,6 +199,8 @@ def main() -> int:
     rate = counts["killed"] / nonequiv if nonequiv else 1.0
     print(f"mutation: {counts['total']} mutants, {counts['killed']} killed, {counts['equivalent']} equivalent "
           f"(allowlisted), kill rate {rate:.1%} of the non-equivalent ones, {elapsed:.0f} s")
+    for module, c in per_module.items():
+        print(f"    {module}: {c['total']} mutants, {c['killed']} killed, {c['equivalent']} equivalent")
     for line in bad:
         print("NOT KILLED " + line)
     for k in sorted(stale):
