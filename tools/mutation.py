@@ -2,7 +2,8 @@
 """Mutation testing of the code that carries a proof or a headline number (make mutation).
 
 Runs mutmut (pinned in constraints.txt; configured in pyproject.toml ``[tool.mutmut]``)
-on the functions listed in ``SCOPE`` against the targeted test files named there, then
+on the functions listed in ``SCOPE`` (their files only) against the test files in ``TESTS``
+(``CI_SCOPE`` and ``CI_TESTS`` with ``--ci``), in place of pyproject's defaults, then
 fails unless every surviving mutant is in ``tools/mutation_equivalent.json``: the
 mutants that no test can kill because they do not change what the function computes
 (each entry says why; docs/design.md "Mutation testing"). A new survivor, a stale
@@ -49,18 +50,17 @@ SCOPE = {
                      "ActuatorCondition.need", "ActuatorCondition.margin"],
 }
 # The test files each run gives mutmut (it then runs, per mutant, only the tests that call
-# the mutated function). The full run reads the module's whole test file; CI reads only
-# tests that take milliseconds each (the slow ones synthesize or sample densely) and still
-# kill every non-equivalent mutant of CI_SCOPE.
+# the mutated function, up to the first failure). CI leaves out the three certificate tests
+# that synthesize a tube or sample densely (seconds each, and run whole for every mutant that
+# survives); the rest still kill every non-equivalent mutant of the whole SCOPE.
 TESTS = ["tests/test_certificate.py", "tests/test_effort.py", "tests/test_separation.py",
          "tests/test_actuator_rows.py"]
 # CI's subset (.ci/run, at most about 100 s of its 10 min): the certificate's decisions (the
-# decision rule, the obstacle condition and the separating functions it bounds, the sound
-# actuator row it recomputes on its own and its start premise) and the effort figures. The
-# extents and containment margins of stt.separation and stt.actuator's row are enforced by
-# make mutation only (the whole scope takes about 3 min with CI_TESTS on two shared cores).
-CI_SCOPE = {"stt.certificate": SCOPE["stt.certificate"], "stt.effort": SCOPE["stt.effort"],
-            "stt.separation": ["separating_functions"]}
+# decision rule, the obstacle condition, the sound actuator row it recomputes on its own and
+# its start premise) and the effort figures. stt.separation and stt.actuator's row are
+# enforced by make mutation only (the whole scope takes about 3 min with CI_TESTS on two
+# shared cores; adding separating_functions alone took CI to 100 s).
+CI_SCOPE = {"stt.certificate": SCOPE["stt.certificate"], "stt.effort": SCOPE["stt.effort"]}
 _SLOW = ["test_certified_bounds_bracket_dense_samples", "test_published_tube_obstacles_clear_with_brute_force_agreement",
          "test_proposed_synthesis_passes_every_condition"]
 CI_TESTS = TESTS + [arg for name in _SLOW for arg in ("--deselect", f"tests/test_certificate.py::{name}")]
