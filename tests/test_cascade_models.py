@@ -109,8 +109,8 @@ def test_the_schema_gives_e_bar_only_to_a_cascade():
 
 
 @pytest.mark.parametrize("key, value, message", [
-    ("controller.e_bar", 1.0, r"controller\.e_bar: \[1\.0, 1\.0\] is not valid"),
-    ("controller.stages[0].e_bar", [0.9, -0.1], r"controller\.stages\[0\]\.e_bar: \[0\.9, -0\.1\] is not valid"),
+    ("controller.e_bar", 1.0, r"controller\.e_bar\[0\]: 1\.0 is greater than or equal to the maximum of 1"),
+    ("controller.stages[0].e_bar", [0.9, -0.1], r"controller\.stages\[0\]\.e_bar\[1\]: -0\.1 is less than the minimum of 0"),
     ("system.u3", 0.05, r"system\.stages\[0\]\.g_low\[0\]: 1 claims more than the omnidirectional_acceleration "
                         r"model gives; it must be at most 0\.93"),
     ("system.stages[0].d_up", [0.0, 0.0, 0.0], r"system\.stages\[0\]\.d_up: expected 2 values"),

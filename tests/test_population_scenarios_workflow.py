@@ -21,7 +21,6 @@ from workflow_helpers import copy_repo, snakemake
 pytestmark = pytest.mark.workflow
 
 N_ENVS = 3
-METHODS = ["proposed", "proposed-conservative", "das", "das-authors-0.6"]
 TINY = {"population": {"size": N_ENVS, "batch_size": 2, "bootstrap": {"n": 200}, "gallery": 3}}
 SCENARIOS = {
     "aerial_3d": ("config/scenarios/aerial_3d.yaml", "config/populations/aerial_3d.yaml", 3, 1),
@@ -41,14 +40,16 @@ def tiny(request, tmp_path_factory):
     out = work / "results" / "populations" / name
     doc = json.loads((out / "claims.json").read_text())
     print(f"\npopulation {name} ({N_ENVS} environments): feasible {doc['feasible']}")
+    # The methods the population file asks for (the sufficient reading only for a first-order model).
+    methods = yaml.safe_load((work / spec).read_text())["population"]["methods"]
     return {"work": work, "name": name, "args": args, "out": out, "doc": doc, "m": m, "order": order,
-            "table": pd.read_csv(out / "summary.csv")}
+            "table": pd.read_csv(out / "summary.csv"), "methods": methods}
 
 
 def test_every_environment_and_method_is_a_row_with_a_column_per_input(tiny):
     table, m = tiny["table"], tiny["m"]
-    assert len(table) == N_ENVS * len(METHODS)
-    assert sorted(table["method"].unique()) == sorted(METHODS)
+    assert len(table) == N_ENVS * len(tiny["methods"])
+    assert sorted(table["method"].unique()) == sorted(tiny["methods"])
     assert [c for c in table.columns if c.endswith("_sum_sq")] == [f"u{i + 1}_sum_sq" for i in range(m)]
     assert ("mc_funnel_exits" in table.columns) == (tiny["order"] > 1)
     for env in table["env"].unique():
@@ -61,7 +62,7 @@ def test_counts_by_status_add_up_to_environments_times_methods(tiny):
     feasible = table["feasible"].astype(bool)
     assert set(table.loc[feasible, "sim_status"]) <= STATUSES
     by_status = table.assign(s=table["sim_status"].where(feasible, "infeasible:" + table["status"].astype(str)))
-    assert int(by_status.groupby("s").size().sum()) == N_ENVS * len(METHODS)
+    assert int(by_status.groupby("s").size().sum()) == N_ENVS * len(tiny["methods"])
     for claim in ("C1", "C2", "C4", "C5"):
         assert doc[claim], claim
         for method, c in doc[claim].items():

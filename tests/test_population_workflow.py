@@ -21,7 +21,7 @@ pytestmark = pytest.mark.workflow
 
 SPEC = "config/populations/small.yaml"
 N_ENVS = 40
-METHODS = ["proposed", "proposed-conservative", "das", "das-authors-0.6"]
+METHODS = ["proposed", "proposed-conservative", "proposed-sound", "das", "das-authors-0.6"]
 
 
 def _print_claims(doc: dict) -> None:
@@ -136,7 +136,7 @@ def test_c3_reduction_against_the_authors_baseline_meets_the_reading_in_most_env
     assert c["share_claim"]["value"] >= 0.5 and c["median"]["value"] >= 0.4
 
 
-C4_MEASURED = {"proposed": (7, 33), "proposed-conservative": (8, 29)}
+C4_MEASURED = {"proposed": (7, 33), "proposed-conservative": (8, 29), "proposed-sound": (13, 13)}
 
 
 @pytest.mark.parametrize("method", [
@@ -147,6 +147,9 @@ C4_MEASURED = {"proposed": (7, 33), "proposed-conservative": (8, 29)}
         strict=True, raises=AssertionError,
         reason="C4, conservative alpha: measured 8 of 29 with no tube exit (28 %); on this population its exits "
                "include corners crossing |e| = 1 by about 1e-5 at a zero-slack actuator row (issue 25)")),
+    # The sufficient reading (docs/design.md section 15): the claim holds in every feasible environment,
+    # checked at the control period and at the 1 ms step; its price is feasibility (27 of 40 infeasible).
+    "proposed-sound",
 ])
 def test_c4_saturated_ppc_stays_in_the_tube_under_bounded_disturbances(small, method):
     c = small[1]["C4"][method]
