@@ -212,20 +212,29 @@ def _period_hint(t_c: float, period: float, dt: float) -> str:
     return ""
 
 
-def load_config(path, *, overrides: Mapping[str, Any] | None = None) -> dict:
-    """Read a YAML config file, apply ``overrides`` (``{dotted key: value}``,
-    :func:`stt.overrides.apply`) and validate it."""
+def read_mapping(path, *, empty_ok: bool = False) -> dict:
+    """A YAML file that holds a mapping (an empty file is ``{}`` when ``empty_ok``), or
+    :class:`ConfigError` naming the path."""
     from .inputs import InputError, read_text
 
-    p = Path(path)
     try:
-        raw = yaml.safe_load(read_text(p, what="config file"))
+        raw = yaml.safe_load(read_text(path, what="config file"))
     except InputError as exc:
         raise ConfigError(str(exc)) from None
     except yaml.YAMLError as exc:
-        raise ConfigError(f"{p}: not valid YAML ({exc})") from None
+        raise ConfigError(f"{path}: not valid YAML ({exc})") from None
+    if raw is None and empty_ok:
+        return {}
     if not isinstance(raw, dict):
-        raise ConfigError(f"{p}: the config must be a mapping at the top level")
+        raise ConfigError(f"{path}: the config must be a mapping at the top level")
+    return raw
+
+
+def load_config(path, *, overrides: Mapping[str, Any] | None = None) -> dict:
+    """Read a YAML config file, apply ``overrides`` (``{dotted key: value}``,
+    :func:`stt.overrides.apply`) and validate it."""
+    p = Path(path)
+    raw = read_mapping(p)
     if overrides:
         from .overrides import apply
 

@@ -28,7 +28,7 @@ from typing import Any, Mapping, Sequence
 
 import yaml
 
-from .config import ConfigError, load_config, validate_config
+from .config import ConfigError, load_config, read_mapping, validate_config
 
 __all__ = ["PAPER_CONFIG", "REQUIRED", "paper_config", "merge", "read_layer", "load_layers", "parse_sets", "task_template"]
 
@@ -56,19 +56,7 @@ def merge(base: Mapping, layer: Mapping) -> dict:
 
 def read_layer(path) -> dict:
     """One YAML layer: a mapping (an empty file is an empty layer); :class:`ConfigError` naming the path."""
-    from .inputs import InputError, read_text
-
-    try:
-        raw = yaml.safe_load(read_text(path, what="config file"))
-    except InputError as exc:
-        raise ConfigError(str(exc)) from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: not valid YAML ({exc})") from None
-    if raw is None:
-        return {}
-    if not isinstance(raw, dict):
-        raise ConfigError(f"{path}: the config must be a mapping at the top level")
-    return raw
+    return read_mapping(path, empty_ok=True)
 
 
 def _touches(layers: Sequence[Mapping], overrides: Mapping[str, Any], section: str, key: str) -> bool:
