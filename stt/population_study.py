@@ -91,11 +91,15 @@ def _robustness(cfg: Mapping[str, Any], tube, spec: PopulationSpec, index: int) 
 
     scenario = Scenario.from_config(cfg)
     sim = scenario.require("simulation")
-    # A sound tube is proved for every hold up to the control period: checked there and at dt.
-    periods = [sim] + ([replace(sim, control_period=sim.dt)] if _is_sound(cfg) and sim.control_period != sim.dt else [])
+    # A sound tube is proved for every hold up to the control period: checked there with every
+    # disturbance, and at dt with the worst cases (the outward one and the corners; a 1 ms run
+    # costs 30 of the control period's).
+    checks = [(sim, spec.n_random)]
+    if _is_sound(cfg) and sim.control_period != sim.dt:
+        checks.append((replace(sim, control_period=sim.dt), 0))
     runs = pd.concat([monte_carlo(tube, scenario.controller_for(saturated=True), options, d_up=cfg["system"]["d_up"],
-                                  n=spec.n_random, seed=1000 * index, hold_s=spec.hold_s, outward=True, corners=True,
-                                  system=scenario.require("system")) for options in periods], ignore_index=True)
+                                  n=n, seed=1000 * index, hold_s=spec.hold_s, outward=True, corners=True,
+                                  system=scenario.require("system")) for options, n in checks], ignore_index=True)
     exits = runs["status"] != "completed"
     random_kind = runs["kind"] == "random"
     out = {"mc_runs": int(len(runs)), "mc_random_exits": int((exits & random_kind).sum()),
