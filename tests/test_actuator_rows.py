@@ -327,6 +327,18 @@ def test_the_certificate_row_at_its_thresholds():
     assert _actuator(_raw([1.0], [1.0], [0.0], [0.0]), rhs, kappa, 0.0, sufficient=True).detail == "proved"
 
 
+def test_a_cascade_row_is_proved_for_continuous_time_only():
+    """An N-th order cascade's sound row is derived without a hold margin: a row that holds is
+    ``proved for continuous time only``; one that fails or straddles keeps its own verdict."""
+    kappa, rhs = np.array([1.0]), np.array([1.0])
+    held = _actuator(_raw([0.5], [0.6], [0.0], [0.0]), rhs, kappa, 0.0, sufficient=True, continuous_only=True)
+    assert held.passed and held.detail == "proved for continuous time only"
+    bad = _actuator(_raw([1.2], [1.3], [0.0], [0.0]), rhs, kappa, 0.0, sufficient=True, continuous_only=True)
+    assert not bad.passed and bad.detail == "violated"
+    straddle = _actuator(_raw([0.9], [1.0 + 1e-7], [0.0], [0.0]), rhs, kappa, 0.0, sufficient=True, continuous_only=True)
+    assert not straddle.passed and straddle.detail == "undecided"
+
+
 def test_the_start_premise_of_the_sound_reading():
     # margins e_bar w(0) - |y0 - c(0)|: axis 0: 0.5 * 0.4 - 0.2 = 0 (on the level: holds); axis 1: 0.9 * 0.5 - 0.1
     r = _start_level(np.array([1.0, -2.0]), np.array([0.4, 0.5]), np.array([1.2, -2.1]), np.array([0.5, 0.9]))
