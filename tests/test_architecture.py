@@ -23,8 +23,6 @@ MAX_FUNCTION_LINES = 60
 #: The functions above the limit (docs/design.md section 6), each at its length today.
 LONG_FUNCTIONS = {
     "stt/certificate/all_t.py:certify": 68,
-    "stt/studies/population/claims.py:claims": 74,
-    "stt/studies/population/claims.py:report_markdown": 66,
     "stt/studies/robustness.py:run_study": 80,
     "stt/methods/proposed/nlp.py:__init__": 131,
     "stt/methods/proposed/nlp.py:solve": 96,
@@ -47,7 +45,6 @@ LAZY_IMPORTS = {
     "stt/methods/proposed/method.py:structure",  # CasADi (the shared NLP cache)
     "stt/studies/leaderboard/report.py:figure",  # matplotlib
     "stt/studies/leaderboard/run.py:_limit",  # CasADi (the effort limit)
-    "stt/studies/population/claims.py:write_report",  # matplotlib
     "stt/studies/population/plots.py:_panel",  # MCAP
     "stt/studies/population/plots.py:_runs",  # MCAP
     "stt/studies/sweep/__init__.py:plot_summary",  # matplotlib
@@ -134,6 +131,8 @@ def test_functions_are_short():
     long = {name: n for name, n in _function_lengths().items()
             if n > LONG_FUNCTIONS.get(name, MAX_FUNCTION_LINES)}
     assert not long, long
+    lengths = _function_lengths()
+    assert {name for name in LONG_FUNCTIONS if lengths.get(name, 0) <= MAX_FUNCTION_LINES} == set(), "stale exceptions"
     design = (REPO / "docs" / "design.md").read_text()
     assert all(name.split(":")[1] in design for name in LONG_FUNCTIONS)
 

@@ -12,14 +12,16 @@ from stt.analysis.claims import (
     EFFORT_REDUCTION,
     EXCEEDS_LIMIT,
     WITHIN_LIMIT,
+    Claim,
     exceeds_limit,
     reduction,
     reduction_holds,
     within_limit,
 )
 from stt.analysis.reproduction import claims as report_claims
-from stt.studies.population.claims import CLAIMS
+from stt.studies.population.claims import CLAIM_SET, CLAIMS, SubjectClaim, claims_document
 from stt.studies.population.claims import claims as population_claims
+from stt.studies.population.report import report_markdown
 
 ABOVE = float(np.nextafter(1.0, 2.0))
 
@@ -123,3 +125,56 @@ def test_the_report_and_the_population_judge_a_run_alike(proposed_status, das_st
     assert reduction_entry["n"] == (1 if both else 0)
     effort = [c["holds"] for c in report_claims(_effort_table(status, peak, sum_sq), u_max=[1.0, 1.0])][-1]
     assert effort is (bool(reduction_entry["share_claim"]["value"] == 1.0) if both else None)
+
+
+def test_the_report_and_the_population_read_the_same_claim_objects():
+    """C1-C3 of the population are the stt.analysis.claims objects the report judges with."""
+    assert [c.claim for c in CLAIM_SET[:3]] == [WITHIN_LIMIT, EXCEEDS_LIMIT, EFFORT_REDUCTION]
+    assert EFFORT_REDUCTION.judge([True, False], [0.5, 0.9], [[0.4, 0.4], [0.9, 0.9]]).verdict(1) is None
+    assert EFFORT_REDUCTION.judge(True, 0.5, [0.4, 0.2]).verdict() is False
+
+
+class Headroom(SubjectClaim):
+    """A toy claim, added as a user would add one: the subject's peak stays within 80 % of u_max."""
+
+    claim = Claim("C6", "proposed tube needs at most 80 % of u_max", "a toy claim of this test",
+                  lambda completed, peak: within_limit(completed, np.asarray(peak) / 0.8))
+
+    def evaluate(self, pop, entry):
+        ok = pop.feasible(entry.method)
+        judged = self.claim.judge(ok["sim_status"] == "completed", ok["peak_over_u_max"].astype(float))
+        return pop.share(pd.Series(judged.holds, index=ok.index)[judged.determined], entry.method)
+
+    def failures(self, pop, entry):
+        return [(-r["peak_over_u_max"], e, f"peak {r['peak_over_u_max']:.2f}")
+                for e, r in pop.feasible(entry.method).iterrows() if r["peak_over_u_max"] > 0.8]
+
+    def body(self, doc):
+        return [f"- {m}: {c['holds']} of {c['of']}" for m, c in doc[self.key].items()]
+
+
+def test_a_new_claim_is_one_class(tmp_path):
+    """A claim added to the set is evaluated, tallied, listed with its worst cases and given
+    its report section, with no other change."""
+    toy = Headroom()
+    table = pd.concat([_population_table({"proposed": "completed", "das": "completed"},
+                                         {"proposed": (0.5, p), "das": (1.3, 2.0)},
+                                         {"proposed": (10.0, 20.0), "das": (30.0, 40.0)}).assign(env=env)
+                       for env, p in (("e0000", 0.7), ("e0001", 0.9), ("e0002", 0.95))], ignore_index=True)
+    table.loc[(table.env == "e0002") & (table.method == "proposed"), "feasible"] = False
+    table.loc[(table.env == "e0002") & (table.method == "proposed"), "status"] = "Infeasible_Problem_Detected"
+    table.to_csv(tmp_path / "summary.csv", index=False)
+    spec = {"name": "toy", "size": 3, "bootstrap": {"n": 10, "seed": 0}}
+    doc = claims_document(tmp_path / "summary.csv", spec=spec, claim_set=(*CLAIM_SET, toy))
+    assert doc["claims"]["C6"] == "proposed tube needs at most 80 % of u_max"
+    assert doc["sources"]["C6"] == "a toy claim of this test"
+    entry = doc["C6"]["proposed"]
+    assert (entry["holds"], entry["of"], entry["not_evaluated"]) == (1, 2, {"infeasible:Infeasible_Problem_Detected": 1})
+    assert doc["worst"]["C6 proposed"] == [{"env": "e0001", "why": "peak 0.90"}]
+    assert doc["C1"] == claims_document(tmp_path / "summary.csv", spec=spec)["C1"]  # the others unchanged
+    text = report_markdown(doc, name="toy", seed=0, worst=doc["worst"], figures=[], envs_dir="envs",
+                           claim_set=(*CLAIM_SET, toy))
+    assert "## C6: proposed tube needs at most 80 % of u_max (a toy claim of this test)\n\n- proposed: 1 of 2\n" in text
+    assert "- **C6 proposed**: `e0001` (peak 0.90)" in text
+    without = claims_document(tmp_path / "summary.csv", spec=spec)
+    assert "C6" not in without and "C6" not in without["claims"]

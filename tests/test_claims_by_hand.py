@@ -175,14 +175,14 @@ def test_a_cascade_counts_its_funnel_exits():
 
 def test_claims_without_a_baseline_are_listed_with_the_reason():
     doc = claims(_table(das=False), **BOOT)
-    assert doc["not_evaluated"] == {"C2": "population.methods has no a Das et al. variant",
-                                    "C5": "population.methods has no a Das et al. variant",
+    assert doc["not_evaluated"] == {"C2": "population.methods has no Das et al. variant",
+                                    "C5": "population.methods has no Das et al. variant",
                                     "C3": "needs a proposed method and a Das et al. variant in population.methods"}
     assert doc["C2"] == doc["C3"] == doc["C5"] == {}
     assert doc["C1"]["proposed"]["holds"] == 4
     only_das = claims(_table().query("method == 'das'"), **BOOT)["not_evaluated"]
-    assert only_das == {"C1": "population.methods has no a proposed method",
-                        "C4": "population.methods has no a proposed method",
+    assert only_das == {"C1": "population.methods has no proposed method",
+                        "C4": "population.methods has no proposed method",
                         "C3": "needs a proposed method and a Das et al. variant in population.methods"}
 
 

@@ -61,9 +61,15 @@ SCOPE = {
                       "minimize_each", "nonpositive_intervals"],
     "stt.methods.proposed.nlp": ["ProposedSynthesizer.__init__", "ProposedSynthesizer._bounds", "ProposedSynthesizer._params"],
     "stt.methods.proposed.avoidance": ["avoidance_rows", "piece_matrices"],
-    "stt.analysis.claims": ["_arrays", "within_limit", "exceeds_limit", "reduction", "reduction_holds", "Judgement.verdict"],
-    "stt.studies.population.claims": ["claims", "_share", "_not_evaluated", "reduction_table", "_each_input", "_exits", "_bins",
-                              "_b", "_inputs", "_rows", "bootstrap", "_g", "_unevaluated"],
+    "stt.analysis.claims": ["_arrays", "within_limit", "exceeds_limit", "reduction", "reduction_holds", "reduced_effort",
+                            "Judgement.verdict"],
+    "stt.studies.population.claims": ["claims", "_certified", "_share", "_not_evaluated", "reduction_table", "_each_input",
+                                      "_exits", "_bins", "_b", "_inputs", "_rows", "bootstrap", "_g",
+                                      "Population.rows", "Population.feasible", "Population.share", "Population.interval",
+                                      "PopulationClaim.unevaluated", "SubjectClaim.entries", "BaselineClaim.entries",
+                                      "WithinLimit._judged", "WithinLimit.evaluate", "WithinLimit.extras",
+                                      "ExceedsLimit.evaluate", "EffortReduction.entries", "EffortReduction.unevaluated",
+                                      "EffortReduction.evaluate", "StaysInTube.evaluate", "BaselineCertified.evaluate"],
 }
 # The test files each run gives mutmut (it then runs, per mutant, only the tests that call
 # the mutated function, up to the first failure). CI leaves out the three certificate tests
@@ -181,8 +187,13 @@ def main() -> int:
     ap.add_argument("--ci", action="store_true", help="only the CI subset")
     ap.add_argument("--max-children", type=int, default=2)
     ap.add_argument("--report-only", action="store_true", help="check the verdicts of the last run, run nothing")
+    ap.add_argument("--module", help="only this module of the scope (e.g. stt.analysis.claims)")
     args = ap.parse_args()
     scope = CI_SCOPE if args.ci else SCOPE
+    if args.module:
+        if args.module not in scope:
+            ap.error(f"--module: {args.module} is not in the scope ({', '.join(scope)})")
+        scope = {args.module: scope[args.module]}
 
     start = time.monotonic()
     if not args.report_only:

@@ -26,7 +26,7 @@ MODULES = {
     "API and entry points": ["api", "cli", "jobs", "methods"],
     "Studies": ["studies.engine", "studies.sweep", "studies.sweep.spec", "studies.sweep.run", "studies.sweep.claims", "studies.sweep.frontier",
                 "studies.population.environments", "studies.population.methods", "studies.population.study",
-                "studies.population.claims", "studies.population.plots", "studies.leaderboard.run",
+                "studies.population.claims", "studies.population.report", "studies.population.plots", "studies.leaderboard.run",
                 "studies.leaderboard.report", "studies.robustness", "studies.replay", "studies.recovery"],
     "Analysis": ["analysis.claims", "analysis.effort", "analysis.effort_limit", "analysis.compare", "analysis.plotting", "analysis.animation",
                  "analysis.report", "analysis.reproduction", "analysis.latex", "analysis.export"],

@@ -1,7 +1,8 @@
-"""An animation of a run (GIF, matplotlib's ``PillowWriter``): the task of a planar log, its tube
+"""An animation of a run (a GIF written with Pillow, as matplotlib's ``PillowWriter`` writes one): the task of a planar log, its tube
 box ``c(t) +- w(t)`` (or, for a controller log, its sampled ball tube, or no tube), the robot's
 output and its trace, and every obstacle where it is at ``t`` (moving obstacles of
-docs/design.md section 18). It reads the log only: the task from its ``stt`` metadata, the tube
+docs/design.md section 18). The still part (task, axes, legend) is rendered once and each
+frame draws only what moves over it (blitting), at a layout solved once. It reads the log only: the task from its ``stt`` metadata, the tube
 and the output from its topics ([`stt.logs.reader.read_log`][stt.logs.reader.read_log],
 [`stt.logs.reader.read_sampled_tube`][stt.logs.reader.read_sampled_tube]).
 """
@@ -13,9 +14,10 @@ import matplotlib
 matplotlib.use("Agg")
 
 import numpy as np  # noqa: E402
-from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Circle, Polygon, Rectangle  # noqa: E402
+from PIL import Image  # noqa: E402
 
 from ..core.task import Task, task_from_config  # noqa: E402
 from ..io.atomic import atomic_path  # noqa: E402
@@ -69,7 +71,7 @@ def _frames(fig, ax, task: Task, log, rows: np.ndarray, ball=None):
     (robot,) = ax.plot([], [], "o", color="k", markersize=4)
     movers = [(obs, ax.add_patch(Polygon(np.zeros((3, 2)), closed=True, facecolor="#7F3C8D", alpha=0.5,
                                          edgecolor="0.3"))) for obs in task.obstacles if obs.moving]
-    title = ax.set_title("")
+    title = ax.set_title("", y=1.0)  # a fixed place: the auto one moves while the title is hidden (_render)
     tube = [box] if has_box else [disc] if ball is not None else []
     handles = [*tube, robot, *([movers[0][1]] if movers else [])]
     labels = [*(["tube box c(t) +- w(t)"] if has_box else ["ball |y - sigma(t)| < rho(t)"] if ball is not None else []),
@@ -115,7 +117,31 @@ def animate_log(log, meta: dict, out, *, step: float = 0.1, ball=None) -> int:
     ax = fig.add_subplot()
     _static(ax, task)
     draw = _frames(fig, ax, task, log, rows, ball)
-    anim = FuncAnimation(fig, draw, frames=len(rows), blit=False)
+    images = _render(fig, draw, len(rows))
     with atomic_path(out, suffix=".gif") as tmp:
-        anim.save(tmp, writer=PillowWriter(fps=_FPS))
+        images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=int(1000 / _FPS), loop=0)
     return len(rows)
+
+
+def _render(fig: Figure, draw, n: int) -> list:
+    """The ``n`` frames as images: the layout solved once (on the last frame, the longest trace;
+    solved per frame it cost most of the render and moved the axes), the still part rendered
+    once without the moving artists, and each frame those artists drawn over it."""
+    canvas = FigureCanvasAgg(fig)
+    moving = draw(n - 1)
+    canvas.draw()
+    fig.set_layout_engine("none")
+    shown = [a.get_visible() for a in moving]
+    for a in moving:
+        a.set_visible(False)
+    canvas.draw()
+    still = canvas.copy_from_bbox(fig.bbox)
+    for a, v in zip(moving, shown):
+        a.set_visible(v)
+    images = []
+    for k in range(n):
+        canvas.restore_region(still)
+        for a in draw(k):
+            fig.draw_artist(a)
+        images.append(Image.frombuffer("RGBA", canvas.get_width_height(), bytes(canvas.buffer_rgba()), "raw", "RGBA", 0, 1))
+    return images

@@ -14,11 +14,12 @@ tube before the end says nothing about the effort the whole task needs, so it is
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
 __all__ = ["Claim", "Judgement", "WITHIN_LIMIT", "EXCEEDS_LIMIT", "EFFORT_REDUCTION", "PAPER_CLAIMS", "within_limit",
-           "exceeds_limit", "reduction", "reduction_holds", "REDUCTION_TOTAL_MIN", "REDUCTION_EACH_MIN", "BASELINE_COLUMNS",
+           "exceeds_limit", "reduction", "reduction_holds", "reduced_effort", "REDUCTION_TOTAL_MIN", "REDUCTION_EACH_MIN", "BASELINE_COLUMNS",
            "SUBJECT_COLUMNS", "BOTH_HOLD_COLUMN"]
 
 #: "reduced by about 50 %" read as at least 40 % in total and 30 % on each input (docs/design.md section 2).
@@ -39,11 +40,13 @@ BOTH_HOLD_COLUMN = f"{SUBJECT_COLUMNS}_under_{BASELINE_COLUMNS}_over"
 
 @dataclass(frozen=True)
 class Claim:
-    """A claim: its key in the reports, what it says and where it comes from."""
+    """A claim: its key in the reports, what it says, where it comes from and, for a claim
+    judged per run, its element-wise judge (``judge(...) -> Judgement``)."""
 
     key: str
     text: str
     source: str
+    judge: Callable[..., "Judgement"] | None = None
 
 
 @dataclass(frozen=True)
@@ -58,11 +61,6 @@ class Judgement:
         return bool(self.holds[i]) if bool(self.determined[i]) else None
 
 
-WITHIN_LIMIT = Claim("C1", "proposed tube within u_max for the whole run (unsaturated PPC)", "the paper, Section Comparison")
-EXCEEDS_LIMIT = Claim("C2", "Das et al. tube exceeds u_max (unsaturated PPC)", "the paper, Section Comparison")
-EFFORT_REDUCTION = Claim("C3", f"effort reduction >= {100 * REDUCTION_TOTAL_MIN:.0f} % total and >= "
-                         f"{100 * REDUCTION_EACH_MIN:.0f} % on each input", "the paper, Section Comparison and abstract")
-PAPER_CLAIMS = (WITHIN_LIMIT, EXCEEDS_LIMIT, EFFORT_REDUCTION)
 
 
 def _arrays(completed, peak_ratio) -> tuple[np.ndarray, np.ndarray]:
@@ -94,3 +92,20 @@ def reduction(ours, base) -> tuple[np.ndarray, np.ndarray]:
 def reduction_holds(total, each) -> np.ndarray:
     """C3 on reductions of two completed runs: ``total >= 40 %`` and every input's ``>= 30 %``."""
     return (np.asarray(total) >= REDUCTION_TOTAL_MIN) & (np.asarray(each) >= REDUCTION_EACH_MIN).all(axis=-1)
+
+
+def reduced_effort(completed, total, each) -> Judgement:
+    """C3 per pair of runs: ``completed`` (both runs completed) decides it, then
+    [`reduction_holds`][stt.analysis.claims.reduction_holds] on their reductions."""
+    completed = np.atleast_1d(np.asarray(completed, dtype=bool))
+    return Judgement(np.atleast_1d(reduction_holds(total, each)) & completed, completed)
+
+
+WITHIN_LIMIT = Claim("C1", "proposed tube within u_max for the whole run (unsaturated PPC)", "the paper, Section Comparison",
+                     within_limit)
+EXCEEDS_LIMIT = Claim("C2", "Das et al. tube exceeds u_max (unsaturated PPC)", "the paper, Section Comparison",
+                      exceeds_limit)
+EFFORT_REDUCTION = Claim("C3", f"effort reduction >= {100 * REDUCTION_TOTAL_MIN:.0f} % total and >= "
+                         f"{100 * REDUCTION_EACH_MIN:.0f} % on each input", "the paper, Section Comparison and abstract",
+                         reduced_effort)
+PAPER_CLAIMS = (WITHIN_LIMIT, EXCEEDS_LIMIT, EFFORT_REDUCTION)

@@ -26,12 +26,13 @@ from ..methods.registry import Comparison, comparison, names, prose_name, publis
 from .claims import (
     BASELINE_COLUMNS,
     BOTH_HOLD_COLUMN,
+    EFFORT_REDUCTION,
+    EXCEEDS_LIMIT,
     REDUCTION_EACH_MIN,
     REDUCTION_TOTAL_MIN,
-    exceeds_limit,
+    WITHIN_LIMIT,
+    Claim,
     reduction,
-    reduction_holds,
-    within_limit,
 )
 
 __all__ = ["skipped_notes", "claims", "limit_section", "robustness_claims", "robustness_section", "sufficient_section", "reproduction_markdown", "REDUCTION_TOTAL_MIN", "REDUCTION_EACH_MIN"]
@@ -50,13 +51,13 @@ def _status(effort: pd.DataFrame, method: str) -> str:
     return str(sel.iloc[0]) if len(sel) else "missing"
 
 
-def _peak_claim(effort: pd.DataFrame, method: str, inputs, u_max, claim, judge) -> dict:
-    """C1 or C2 on one run of the effort table ([`stt.analysis.claims`][stt.analysis.claims])."""
+def _peak_claim(effort: pd.DataFrame, method: str, inputs, u_max, claim: str, judged: Claim) -> dict:
+    """C1 or C2 (``judged``, [`stt.analysis.claims`][stt.analysis.claims]) on one run of the effort table."""
     peaks = [max(abs(_cell(effort, method, i, "u_min")), abs(_cell(effort, method, i, "u_max"))) for i in inputs]
     status = _status(effort, method)
     ratio = max(p / float(u) for p, u in zip(peaks, u_max))
     measured = ", ".join(f"max|{i}| = {_fmt(p)}" for i, p in zip(inputs, peaks)) + ("" if status == "completed" else f" (run: {status})")
-    return {"claim": claim, "measured": measured, "holds": judge(status == "completed", ratio).verdict()}
+    return {"claim": claim, "measured": measured, "holds": judged.judge(status == "completed", ratio).verdict()}
 
 
 def _name(method: str) -> str:
@@ -84,10 +85,10 @@ def claims(effort: pd.DataFrame, *, u_max: Sequence[float], comparison: Comparis
     out = []
     if subject is not None:
         out.append(_peak_claim(effort, subject, inputs, u_max, f"{_name(subject)}: required |u| <= u_max on every axis",
-                               within_limit))
+                               WITHIN_LIMIT))
     for b in baselines:
         out.append(_peak_claim(effort, b, inputs, u_max, f"{_name(b)}: required |u| exceeds u_max on some axis",
-                               exceeds_limit))
+                               EXCEEDS_LIMIT))
     claim = f"effort (sum u^2) reduced by about 50 % (>= {100 * REDUCTION_TOTAL_MIN:.0f} % total, >= {100 * REDUCTION_EACH_MIN:.0f} % each)"
     if subject is None:
         return out
@@ -105,7 +106,7 @@ def _reduction_claim(effort: pd.DataFrame, subject: str, baseline: str, inputs, 
     total, each = reduction([_cell(effort, subject, i, "sum_sq") for i in inputs],
                             [_cell(effort, baseline, i, "sum_sq") for i in inputs])
     text = f"total {100 * total:.1f} %; " + ", ".join(f"{i} {100 * v:.1f} %" for i, v in zip(inputs, each))
-    return {"claim": claim, "measured": text, "holds": bool(reduction_holds(total, each))}
+    return {"claim": claim, "measured": text, "holds": EFFORT_REDUCTION.judge(True, total, each).verdict()}
 
 
 def _fmt(v: float) -> str:

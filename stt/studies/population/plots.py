@@ -32,11 +32,7 @@ from ...core.tube import load_tube
 from ...methods.registry import style as method_style
 from .methods import BASELINE, SUBJECT
 
-__all__ = ["reduction_cdf", "peak_histograms", "gallery", "GALLERY_METHODS"]
-
-#: Which tubes a claim's gallery shows.
-GALLERY_METHODS = {"C1": (SUBJECT, BASELINE), "C2": (SUBJECT, BASELINE), "C3": (SUBJECT, BASELINE),
-                   "C4": (SUBJECT,), "C5": (SUBJECT, BASELINE)}
+__all__ = ["reduction_cdf", "peak_histograms", "gallery"]
 
 
 def _color(name: str) -> str:
@@ -209,10 +205,13 @@ def _outputs(envs_dir, worst: Sequence[Mapping[str, str]]) -> int:
     return len(cfg["task"]["y0"])
 
 
-def gallery(claim: str, worst: Sequence[Mapping[str, str]], *, envs_dir, out_png, out_pdf, description: str) -> None:
+def gallery(claim: str, worst: Sequence[Mapping[str, str]], *, envs_dir, out_png, out_pdf, description: str,
+            tubes: Sequence[str] = (SUBJECT, BASELINE), saturated: bool = False) -> None:
     """Up to six environments that break ``claim`` worst (``worst``: dicts with ``env`` and ``why``):
-    three per row for a planar task, one per row in its three plane projections for a 3-D one."""
-    methods = GALLERY_METHODS[claim]
+    three per row for a planar task, one per row in its three plane projections for a 3-D one. It
+    draws the ``tubes`` of those methods, and the saturated run too when ``saturated`` (the claim
+    says which: [`PopulationClaim`][stt.studies.population.claims.PopulationClaim])."""
+    methods = tuple(tubes)
     planes = _PLANES.get(_outputs(envs_dir, worst))
     if planes is None:
         raise ValueError(f"gallery: drawn for 2 or 3 outputs, the population has {_outputs(envs_dir, worst)}")
@@ -238,12 +237,12 @@ def gallery(claim: str, worst: Sequence[Mapping[str, str]], *, envs_dir, out_png
         panels = [(w, plane) for w in worst for plane in planes]
         for ax, (w, plane), title in zip(axes, panels, titles if len(planes) > 1 else
                                          [t for t in titles for _ in planes]):
-            exits |= _panel(ax, Path(envs_dir) / w["env"], methods, saturated=claim == "C4", title=title, plane=plane)
+            exits |= _panel(ax, Path(envs_dir) / w["env"], methods, saturated=saturated, title=title, plane=plane)
         for ax in axes[max(1, len(panels)):]:
             ax.set_visible(False)
         handles = [Patch(facecolor=_color(m), alpha=0.35, edgecolor=_color(m)) for m in methods]
         labels = [f"{m} tube, unsaturated PPC" for m in methods]
-        if claim == "C4":
+        if saturated:
             handles.append(Line2D([], [], color=_color(SUBJECT), linestyle="--"))
             labels.append("saturated PPC, config's disturbance")
         exit_style = {"markerfacecolor": "none", "markeredgecolor": "0.2", "linestyle": "none", "markersize": 6}

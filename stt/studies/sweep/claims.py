@@ -13,7 +13,7 @@ from typing import Any, Mapping, Sequence
 
 import pandas as pd
 
-from ...analysis.claims import BASELINE_COLUMNS, BOTH_HOLD_COLUMN, SUBJECT_COLUMNS, exceeds_limit, within_limit
+from ...analysis.claims import BASELINE_COLUMNS, BOTH_HOLD_COLUMN, EXCEEDS_LIMIT, SUBJECT_COLUMNS, WITHIN_LIMIT
 from ...analysis.effort import effort_of, effort_table, peaks
 from ...api import certify, simulate, synthesize
 from ...config.overrides import _is_number, apply
@@ -83,7 +83,7 @@ def claim_robustness(scenario, proposed_log, *, degrees: Sequence[int], sample_d
     proposed = _subject_effort(proposed_log, cmp.subject)
     p_peaks = [proposed[f"u{i + 1}_peak"] for i in range(m)]
     p_sq = [proposed[f"u{i + 1}_sum_sq"] for i in range(m)]
-    proposed_under = within_limit(proposed["status"] == "completed", _ratio(p_peaks, u_max)).verdict()
+    proposed_under = WITHIN_LIMIT.judge(proposed["status"] == "completed", _ratio(p_peaks, u_max)).verdict()
     rows, grid = [], list(itertools.product(sorted(degrees), sorted(sample_dts), sorted(seeds)))
     for degree, dt, seed in progress(grid, desc=f"claim robustness ({cmp.baseline} runs)", unit="run"):
         row: dict[str, Any] = {"degree": degree, "sample_dt": dt, "seed": seed, "message": ""}
@@ -119,7 +119,7 @@ def _variant_row(row: dict, variant, result, cmp: Comparison, subject_under, p_s
         row.update({f"{b}_u{i + 1}_sum_sq": sq[i] for i in range(m)})
         row["reduction_total"] = 1.0 - sum(p_sq) / sum(sq)
         row.update({f"reduction_u{i + 1}": 1.0 - p_sq[i] / sq[i] for i in range(m)})
-    baseline_over = exceeds_limit(completed, _ratio(peaks_, u_max)).verdict()
+    baseline_over = EXCEEDS_LIMIT.judge(completed, _ratio(peaks_, u_max)).verdict()
     flag = _both(subject_under, baseline_over)
     if flag is not None:
         row[BOTH_HOLD_COLUMN] = flag
