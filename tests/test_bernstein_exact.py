@@ -19,6 +19,7 @@ import pytest
 
 from stt.core.bernstein import (
     CertifiedMin,
+    _halve,
     basis_matrix,
     bernstein_to_monomial,
     derivative,
@@ -128,6 +129,19 @@ def test_de_casteljau_split_of_a_quadratic_by_hand():
     lo, hi = subdivide(P, 0.6)
     np.testing.assert_allclose(_curve(lo, TAU)[0], _curve(P, 0.6 * TAU)[0], rtol=1e-13, atol=1e-13)
     np.testing.assert_allclose(_curve(hi, TAU)[0], _curve(P, 0.6 + 0.4 * TAU)[0], rtol=1e-13, atol=1e-13)
+
+
+def test_halving_splits_every_interval_in_two_by_hand():
+    """The branch and bound's step: pieces ``(q, k, n)`` on ``[a, a + h]`` become ``(2q, k, n)``,
+    each piece's left half then its right half, on ``[a, a + h/2]`` and ``[a + h/2, a + h]``."""
+    P = np.array([[[0.0, 1.0, 4.0], [1.0, 1.0, 1.0]], [[2.0, 0.0, 2.0], [3.0, 1.0, -1.0]]])  # q = 2, k = 2, degree 2
+    halves, starts, h = _halve(P, np.array([0.0, 0.5]), 0.5)
+    assert halves.shape == (4, 2, 3) and h == 0.25
+    np.testing.assert_array_equal(starts, [0.0, 0.25, 0.5, 0.75])
+    np.testing.assert_array_equal(halves[0, 0], [0.0, 0.5, 1.5])  # the first piece's first curve, left half
+    np.testing.assert_array_equal(halves[1, 0], [1.5, 2.5, 4.0])  # ... and its right half
+    np.testing.assert_array_equal(halves[2, 1], [3.0, 2.0, 1.0])
+    np.testing.assert_array_equal(halves[3, 1], [1.0, 0.0, -1.0])
 
 
 def test_restriction_and_its_hull_bounds():

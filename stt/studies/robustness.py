@@ -69,6 +69,8 @@ from __future__ import annotations
 
 import itertools
 import math
+from dataclasses import dataclass
+from functools import partial
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -276,7 +278,7 @@ def _sort(df: pd.DataFrame) -> pd.DataFrame:
     return df.loc[idx].reset_index(drop=True)
 
 
-def _not_built(variant, mode, synthesis, task, bounds, sim, n, seed, hold_s, tube_cols=None) -> pd.DataFrame:
+def _not_built(variant, mode, synthesis, *, task, bounds, sim, n, seed, hold_s, tube_cols=None) -> pd.DataFrame:
     """The summary rows of a tube that was not built (infeasible, or a reading the task cannot
     take): every disturbance kind and hold time with no run, and empty tube columns."""
     tube_cols = dict(tube_cols or {"t_c": task.t_c, "control_period": sim.control_period})
@@ -308,6 +310,60 @@ def _with_dividing_period(cfg: dict) -> dict:
     return {**cfg, "simulation": {**sim, "control_period": round(better, 12)}}
 
 
+@dataclass(frozen=True)
+class _Study:
+    """The settings every tube of the study shares, and the study of one tube."""
+
+    alpha_modes: tuple[str, ...]
+    n: int
+    seed: int
+    hold_s: Any
+    subject: Any  # the registered method whose tubes are studied
+
+    def mode(self, variant: str, base: dict, variant_scenario: Scenario, mode: str) -> tuple[pd.DataFrame, pd.DataFrame | None]:
+        """The summary rows and runs (``None`` when no tube was built) of one variant (its config
+        ``base`` and scenario) under one alpha mode: synthesize the subject's tube with that mode, then
+        run [`monte_carlo`][stt.studies.robustness.monte_carlo] with the saturated controller and ``d_up`` of ``system``."""
+        task, bounds = variant_scenario.task, variant_scenario.require("bounds")
+        sim = variant_scenario.require("simulation")
+        # The limit in stage 1's condition: the actuator's for N = 1, the virtual control's
+        # (controller.u_max) for an N-th order cascade, whose controller.u_max is u_bar_N.
+        u_max = np.array(variant_scenario.require("u_max"))
+        tube_cols: dict[str, Any] = {"t_c": task.t_c, "control_period": sim.control_period}
+        not_built = partial(_not_built, variant, mode, task=task, bounds=bounds, sim=sim, n=self.n, seed=self.seed,
+                            hold_s=self.hold_s, tube_cols=tube_cols)
+        try:
+            mode_scenario = Scenario.from_config(apply(base, {f"synthesis.{self.subject.name}.alpha_mode": mode}))
+            condition = mode_scenario.actuator_condition(mode, w_min=mode_scenario.options_for(self.subject.name).w_min)
+        except ValueError as exc:  # a reading this task cannot take (sound for a cascade, a premise)
+            for i in range(task.m):
+                tube_cols.update({f"u_max_u{i + 1}": u_max[i], f"alpha_y{i + 1}": None, f"beta_y{i + 1}": None})
+            return not_built(f"not built ({exc})"), None
+        for i in range(task.m):
+            tube_cols.update({f"u_max_u{i + 1}": u_max[i], f"alpha_y{i + 1}": condition.alpha[i],
+                              f"beta_y{i + 1}": condition.beta[i]})
+        try:
+            result = self.subject.synthesize(mode_scenario)
+        except SynthesisError as exc:
+            return not_built(f"infeasible ({exc.status})"), None
+        tube_cols.update(_margin_columns(result.tube, condition, variant_scenario.actuator_condition("conservative", w_min=0.0),
+                                         task.m))
+        runs = monte_carlo(result.tube, variant_scenario.controller_for(saturated=True), sim, d_up=bounds.d_up, n=self.n,
+                           seed=self.seed, hold_s=self.hold_s, system=variant_scenario.require("system"))
+        runs.insert(0, "alpha_mode", mode)
+        runs.insert(0, "variant", variant)
+        return summarize(runs).assign(synthesis="ok", **tube_cols), runs
+
+
+def _margin_columns(tube, condition: ActuatorCondition, conservative: ActuatorCondition, m: int) -> dict[str, float]:
+    """The summary's columns of [`tube_margins`][stt.studies.robustness.tube_margins]."""
+    margins = tube_margins(tube, condition=condition, conservative=conservative)
+    out = {f"{col}_y{i + 1}": margins[col][i] for col in ("cdot_max", "wdot_min", "margin") for i in range(m)}
+    out["margin_lower_bound"] = float(margins["margin_lower_bound"].min())
+    out["margin_conservative"] = float(margins["margin_conservative"].min())
+    return out
+
+
 def run_study(scenario, *, alpha_modes: Sequence[str] | None = None,
               variants: Mapping[str, Mapping[str, Any]] | None = None, n: int | None = None, seed: int | None = None,
               hold_s=None) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -324,56 +380,19 @@ def run_study(scenario, *, alpha_modes: Sequence[str] | None = None,
     """
 
     settings = _robustness_settings(scenario.config)
-    alpha_modes = tuple(alpha_modes if alpha_modes is not None else settings["alpha_modes"])
+    study = _Study(alpha_modes=tuple(alpha_modes if alpha_modes is not None else settings["alpha_modes"]),
+                   n=settings["n"] if n is None else n, seed=settings["seed"] if seed is None else seed, hold_s=hold_s,
+                   subject=methods.get(methods.default_comparison().subject))  # its actuator row's alpha modes
     variants = dict(study_variants(scenario.task.m) if variants is None else variants)
-    n = settings["n"] if n is None else n
-    seed = settings["seed"] if seed is None else seed
-    proposed = methods.get(methods.default_comparison().subject)  # the subject: its actuator row's alpha modes
-
     summaries, all_runs = [], []
     for variant, overrides in progress(list(variants.items()), desc="robustness study", unit="variant"):
         base = _with_dividing_period(apply(scenario.config, overrides))
         variant_scenario = Scenario.from_config(base)
-        task, bounds = variant_scenario.task, variant_scenario.require("bounds")
-        controller = variant_scenario.controller_for(saturated=True)
-        sim = variant_scenario.require("simulation")
-        # The limit in stage 1's condition: the actuator's for N = 1, the virtual control's
-        # (controller.u_max) for an N-th order cascade, whose controller.u_max is u_bar_N.
-        u_max = np.array(variant_scenario.require("u_max"))
-        conservative = variant_scenario.actuator_condition("conservative", w_min=0.0)
-        for mode in alpha_modes:
-            tube_cols: dict[str, Any] = {"t_c": task.t_c, "control_period": sim.control_period}
-            try:
-                mode_scenario = Scenario.from_config(apply(base, {f"synthesis.{proposed.name}.alpha_mode": mode}))
-                condition = mode_scenario.actuator_condition(mode, w_min=mode_scenario.options_for(proposed.name).w_min)
-            except ValueError as exc:  # a reading this task cannot take (sound for a cascade, a premise)
-                for i in range(task.m):
-                    tube_cols.update({f"u_max_u{i + 1}": u_max[i], f"alpha_y{i + 1}": None, f"beta_y{i + 1}": None})
-                summaries.append(_not_built(variant, mode, f"not built ({exc})", task, bounds, sim, n, seed, hold_s,
-                                            tube_cols))
-                continue
-            for i in range(task.m):
-                tube_cols[f"u_max_u{i + 1}"] = u_max[i]
-                tube_cols[f"alpha_y{i + 1}"] = condition.alpha[i]
-                tube_cols[f"beta_y{i + 1}"] = condition.beta[i]
-            try:
-                result = proposed.synthesize(mode_scenario)
-            except SynthesisError as exc:
-                summaries.append(_not_built(variant, mode, f"infeasible ({exc.status})", task, bounds, sim, n, seed, hold_s,
-                                            tube_cols))
-                continue
-            margins = tube_margins(result.tube, condition=condition, conservative=conservative)
-            for col in ("cdot_max", "wdot_min", "margin"):
-                for i in range(task.m):
-                    tube_cols[f"{col}_y{i + 1}"] = margins[col][i]
-            tube_cols["margin_lower_bound"] = float(margins["margin_lower_bound"].min())
-            tube_cols["margin_conservative"] = float(margins["margin_conservative"].min())
-            runs = monte_carlo(result.tube, controller, sim, d_up=bounds.d_up, n=n, seed=seed, hold_s=hold_s,
-                               system=variant_scenario.require("system"))
-            runs.insert(0, "alpha_mode", mode)
-            runs.insert(0, "variant", variant)
-            all_runs.append(runs)
-            summaries.append(summarize(runs).assign(synthesis="ok", **tube_cols))
+        for mode in study.alpha_modes:
+            summary, runs = study.mode(variant, base, variant_scenario, mode)
+            summaries.append(summary)
+            if runs is not None:
+                all_runs.append(runs)
 
     summary = pd.concat(summaries, ignore_index=True)
     first = ["variant", "alpha_mode", "kind", "hold_s", "synthesis", "runs", "exits", "first_exit_t",
