@@ -29,8 +29,6 @@ from .analysis.report import table_tex
 from .certificate.all_t import certify as certify_tube
 from .certificate.all_t import save_certificate
 from .certificate.verdicts import dense_check
-from .config.diagnosis import diagnose as checks
-from .config.diagnosis import explain
 from .config.layers import load_layers
 from .config.overrides import apply
 from .config.scenario import Scenario
@@ -130,7 +128,7 @@ def synthesize(scenario: Scenario, *, method: str, out=None) -> MethodResult:
     """Synthesize a tube with the registered ``method``; with ``out``, write ``stt-tube/1`` JSON.
 
     Raises [`stt.core.errors.SynthesisError`][stt.core.errors.SynthesisError] (nothing is written) when the task is infeasible;
-    for a method that declares ``diagnosed`` (``proposed``) its ``diagnosis`` holds the lines of [`diagnose`][stt.api.diagnose].
+    for a method that can explain its failures (one with ``diagnose``, as ``proposed``) its ``diagnosis`` holds the lines of [`diagnose`][stt.api.diagnose].
     The returned stats keep the wall-clock times; the file does not, so the same config
     gives a byte-identical tube.
     """
@@ -140,8 +138,8 @@ def synthesize(scenario: Scenario, *, method: str, out=None) -> MethodResult:
     try:
         result = impl.synthesize(scenario)
     except SynthesisError as exc:
-        if getattr(impl, "diagnosed", False) and not exc.diagnosis:
-            exc.diagnosis = tuple(diagnose(scenario, method=method))
+        if hasattr(impl, "diagnose") and not exc.diagnosis:
+            exc.diagnosis = tuple(impl.diagnose(scenario))
         raise
     stats = dict(result.stats)
     timings = {k: v for k, v in stats.items() if k.endswith("_time_s")}
@@ -153,18 +151,14 @@ def synthesize(scenario: Scenario, *, method: str, out=None) -> MethodResult:
 
 
 def diagnose(scenario: Scenario, *, method: str | None = None) -> list[str]:
-    """Why the proposed synthesis finds no tube for the scenario, in its terms ([`stt.config.diagnosis`][stt.config.diagnosis]):
-    one line per failed check, naming the key to change and a value that would pass it, or
-    why no check fails. ``synthesize`` attaches them to its ``SynthesisError`` as ``diagnosis``.
-    ``method``: a method declaring ``diagnosed`` (default: the first registered one, ``proposed``)."""
+    """Why a synthesis finds no tube for the scenario, in its terms (the method's own ``diagnose``;
+    the proposed method's: [`stt.methods.proposed.diagnosis`][stt.methods.proposed.diagnosis]): one line per failed check,
+    naming the key to change and a value that would pass it, or why no check fails.
+    ``synthesize`` attaches them to its ``SynthesisError`` as ``diagnosis``. ``method``: a method
+    with ``diagnose`` (default: the first registered one, ``proposed``)."""
 
-    method = method if method is not None else next(m for m in methods.names() if methods.declared(m, "diagnosed", False))
-    options = scenario.options_for(method)
-    try:
-        condition = scenario.actuator_condition(options.alpha_mode, w_min=options.w_min)
-    except ValueError as exc:
-        return [f"the actuator row cannot be formed: {exc}"]
-    return explain(checks(scenario.task, options, condition), options)
+    method = method if method is not None else next(m for m in methods.names() if hasattr(methods.get(m), "diagnose"))
+    return methods.get(method).diagnose(scenario)
 
 
 def load_tube(path) -> MethodResult:

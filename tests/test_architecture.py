@@ -9,10 +9,12 @@ importing or running them loads neither CasADi nor Z3.
 from __future__ import annotations
 
 import ast
+import io
 import re
 import shutil
 import subprocess
 import sys
+import tokenize
 from pathlib import Path
 
 import pytest
@@ -231,11 +233,6 @@ METHOD_NAME_LITERALS = {
     ("stt/analysis/claims.py", "proposed"): (1, "SUBJECT_COLUMNS: the subject's key in claim_robustness_summary.json"),
     ("stt/analysis/reproduction.py", "published_proposed_tube"): (1, "PUBLISHED_TUBE: a key of reference/paper_published.json"),
     ("stt/studies/population/claims.py", "proposed_certified"): (1, "CERTIFIED: a key of a population's claims.json"),
-    ("stt/config/diagnosis.py", "synthesis.proposed.w_min"): (4, "the proposed NLP's diagnosis: keys to change"),
-    ("stt/config/diagnosis.py", "synthesis.proposed.delta"): (3, "the proposed NLP's diagnosis: keys to change"),
-    ("stt/config/diagnosis.py", "synthesis.proposed.alpha_mode"): (1, "the proposed NLP's diagnosis: keys to change"),
-    ("stt/config/diagnosis.py", "synthesis.proposed.degree"): (1, "the proposed NLP's diagnosis: keys to change"),
-    ("stt/config/diagnosis.py", "synthesis.proposed.avoidance"): (1, "the proposed NLP's diagnosis: keys to change"),
     ("stt/core/actuator.py", "synthesis.proposed.w_min"): (1, "a premise of the sound actuator reading: the key"),
     ("stt/core/actuator.py", "synthesis.proposed.alpha_mode"): (1, "a premise of the sound actuator reading: the key"),
     ("stt/core/task.py", "synthesis.proposed.alpha_mode"): (1, "a premise of the sound actuator reading: the key"),
@@ -288,6 +285,19 @@ def method_literals(source: str, names: tuple[str, ...]) -> list[str]:
     return out
 
 
+def smk_literals(source: str, names: tuple[str, ...]) -> list[str]:
+    """[`method_literals`] of a Snakemake file, read with Python's tokenizer (its rules are not
+    Python): every one-line string token, f-strings' ``{...}`` fields cut out; the triple-quoted
+    ones are the rules' docstrings."""
+    out = []
+    for tok in tokenize.generate_tokens(io.StringIO(source).readline):
+        if tok.type != tokenize.STRING or tok.string.lstrip("rbfRBF").startswith(('"""', "'''")):
+            continue
+        body = re.sub(r"\{[^{}]*\}", " ", tok.string.lstrip("rbfRBF")[1:-1])
+        out += method_literals(f"x = {body!r}", names)
+    return out
+
+
 def test_the_name_check_finds_names_and_not_prose():
     names = ("das-authors-0.35", "proposed", "das")
     source = '''"""Docstring: method="proposed"."""
@@ -311,3 +321,22 @@ def test_no_method_name_is_spelt_outside_the_methods():
         for value in method_literals(path.read_text(), names):
             found[(rel, value)] = found.get((rel, value), 0) + 1
     assert found == {k: n for k, (n, _) in METHOD_NAME_LITERALS.items()}
+
+
+def test_the_workflow_names_no_method():
+    """The workflow asks the comparison (SUBJECT, COMPARISON) and the methods' declarations
+    (VARIANTS, STUDIED) for every tube it builds; no rule or script spells a method's name."""
+    names = _method_run_names()
+    assert smk_literals('x = f"{RESULTS}/logs/proposed-saturated.mcap"\n"""the proposed tube"""\n', names) == [
+        "/logs/proposed-saturated.mcap"]
+    found = {}
+    for path in sorted((REPO / "workflow").rglob("*")):
+        if path.suffix == ".smk" or path.name == "Snakefile":
+            values = smk_literals(path.read_text(), names)
+        elif path.suffix == ".py":
+            values = method_literals(path.read_text(), names)
+        else:
+            continue
+        if values:
+            found[path.relative_to(REPO).as_posix()] = values
+    assert found == {}

@@ -1,4 +1,4 @@
-"""Infeasibility explained (issue 23, item 2): stt.config.diagnosis on the corridor and on
+"""Infeasibility explained (issue 23, item 2): stt.methods.proposed.diagnosis on the corridor and on
 infeasible environments, and the diagnosis lines of ``stt synthesize``."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import pytest
 from test_task_files import CORRIDOR, run
 
 import stt
-from stt.config.diagnosis import diagnose, explain
+from stt.methods.proposed.diagnosis import diagnose, explain
 
 #: The corridor with 0.7 m gaps (walls to 2.3 m from alternate sides): the issue's first layout.
 NARROW = CORRIDOR.replace("1.2]", "2.3]").replace("1.8]", "0.7]")

@@ -82,7 +82,9 @@ class TubeMethod(Protocol):
     (figures, the leaderboard) are optional: a method without them is drawn under its name in black.
     So is ``variants``, ``{suffix: Variant}`` for the runs named ``<name>-<suffix>``
     (a saturated run, another reading of the method, [`Variant`][stt.methods.registry.Variant]): [`style`][stt.methods.registry.style]
-    reads them, so no figure or table keeps its own list of methods."""
+    reads them, so no figure or table keeps its own list of methods. A method may also explain
+    why it found no tube: ``diagnose(scenario) -> list[str]`` ([`stt.api.diagnose`][stt.api.diagnose]; the
+    lines are attached to its ``SynthesisError``)."""
 
     name: str
     """Name in ``methods:``, ``--method`` and ``synthesis.<name>`` (an ASCII identifier: it names files)."""

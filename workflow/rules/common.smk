@@ -22,6 +22,12 @@ METHODS = list(config["methods"])
 COMPARISON = methods.comparison(config)
 if not COMPARISON.baselines:
     COMPARISON = methods.Comparison(COMPARISON.subject, methods.comparison(config, methods=methods.names()).baselines)
+# The subject's tube gets the saturated run, the sufficient variant, the animation; None when
+# the run builds no subject (`methods: [das]`).
+SUBJECT = COMPARISON.subject if COMPARISON.subject in METHODS else None
+# The robustness study's tubes are the registry's subject's, whose actuator row has the alpha
+# modes the study compares (stt.studies.robustness).
+STUDIED = methods.default_comparison().subject
 # The paper's published tube is planar: its replay runs only for a task with two outputs.
 PLANAR = len(config["task"]["y0"]) == 2
 # A task with a moving obstacle (docs/design.md section 18).
@@ -37,9 +43,11 @@ ACTUATOR_U_MAX = (config["controller"].get("stages") or [config["controller"]])[
 # The sufficient tube (alpha_mode sound, docs/design.md section 15) beside the paper's
 # reading: its certificate, its logs, Fig. 1 and reproduction.md; `sufficient_tube: false`
 # leaves it out (it is derived for first-order models only).
-SUFFICIENT = "proposed" in METHODS and config.get("sufficient_tube", True) and not CASCADE
+SOUND = methods.declared(SUBJECT, "variants", {}).get("sound") if SUBJECT else None
+SUFFICIENT = SOUND is not None and config.get("sufficient_tube", True) and not CASCADE
 #: Tube variants of a registered method: name -> (method, {dotted key: value}).
-VARIANTS = {"proposed-sound": ("proposed", {"synthesis.proposed.alpha_mode": "sound"})} if SUFFICIENT else {}
+VARIANTS = ({f"{SUBJECT}-sound": (SUBJECT, {f"synthesis.{SUBJECT}.{k}": v for k, v in SOUND.overrides.items()})}
+            if SUFFICIENT else {})
 
 
 wildcard_constraints:
@@ -85,8 +93,8 @@ def unsaturated_logs():
 
 def all_logs():
     logs = unsaturated_logs()
-    if "proposed" in METHODS:
-        logs["proposed-saturated"] = f"{RESULTS}/logs/proposed-saturated.mcap"
+    if SUBJECT:
+        logs[f"{SUBJECT}-saturated"] = f"{RESULTS}/logs/{SUBJECT}-saturated.mcap"
     for name in VARIANTS:
         logs[name] = f"{RESULTS}/logs/{name}.mcap"
         logs[f"{name}-saturated"] = f"{RESULTS}/logs/{name}-saturated.mcap"
@@ -112,17 +120,17 @@ def paper_artifacts():
 
 
 def animation_artifacts():
-    """The GIF of the proposed run, for the paper run and for a planar task with a moving
+    """The GIF of the subject's run, for the paper run and for a planar task with a moving
     obstacle (`stt animate` draws one of any planar log; rendering takes seconds, so other
     runs make it on request: `snakemake paper_figures/<run>/animation.gif`)."""
-    return [f"{FIGURES}/animation.gif"] if PLANAR and "proposed" in METHODS and (MOVING or RUN == "paper") else []
+    return [f"{FIGURES}/animation.gif"] if PLANAR and SUBJECT and (MOVING or RUN == "paper") else []
 
 
 def robustness_artifacts():
-    """The robustness study synthesizes and tracks proposed tubes (any number of outputs:
-    2^m constant corners): empty when `methods` has no `proposed`; reproduction.md says it
-    was skipped."""
-    if "proposed" not in METHODS:
+    """The robustness study synthesizes and tracks the studied method's tubes (any number of
+    outputs: 2^m constant corners): empty when `methods` does not have it; reproduction.md says
+    it was skipped."""
+    if STUDIED not in METHODS:
         return []
     return [f"{RESULTS}/robustness.csv", f"{RESULTS}/robustness_runs.csv"]
 

@@ -52,9 +52,9 @@ rule figures:
 
 
 rule animation:
-    """A GIF of the proposed run: tube box, robot and obstacles where they are at t."""
+    """A GIF of the subject's run: tube box, robot and obstacles where they are at t."""
     input:
-        log=f"{RESULTS}/logs/proposed.mcap",
+        log=f"{RESULTS}/logs/{SUBJECT}.mcap",
     output:
         gif=f"{FIGURES}/animation.gif",
     conda:
@@ -104,7 +104,7 @@ rule reproduction_report:
         effort=f"{RESULTS}/effort.csv",
         limit=f"{RESULTS}/effort_limit.json",
         **({"replay": f"{RESULTS}/replay.csv"} if PLANAR else {}),
-        # Studies that need the proposed method are absent with `methods: [das]`.
+        # Studies that need the subject (or the studied method) are absent with `methods: [das]`.
         **({"robustness": f"{RESULTS}/robustness.csv"} if robustness_artifacts() else {}),
         **(
             {"claim_variants": f"{RESULTS}/claim_robustness.csv", "claim_summary": f"{RESULTS}/claim_robustness_summary.json"}
@@ -117,11 +117,11 @@ rule reproduction_report:
         # The sufficient tube beside the paper's reading (docs/design.md section 15).
         **(
             {
-                "sufficient_tube": f"{RESULTS}/tubes/proposed-sound.json",
-                "sufficient_certificate": f"{RESULTS}/certificates/proposed-sound.json",
-                "sufficient_log": f"{RESULTS}/logs/proposed-sound.mcap",
-                "sufficient_saturated_log": f"{RESULTS}/logs/proposed-sound-saturated.mcap",
-                "saturated_log": f"{RESULTS}/logs/proposed-saturated.mcap",
+                "sufficient_tube": f"{RESULTS}/tubes/{SUBJECT}-sound.json",
+                "sufficient_certificate": f"{RESULTS}/certificates/{SUBJECT}-sound.json",
+                "sufficient_log": f"{RESULTS}/logs/{SUBJECT}-sound.mcap",
+                "sufficient_saturated_log": f"{RESULTS}/logs/{SUBJECT}-sound-saturated.mcap",
+                "saturated_log": f"{RESULTS}/logs/{SUBJECT}-saturated.mcap",
             }
             if VARIANTS
             else {}

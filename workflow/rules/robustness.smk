@@ -1,5 +1,5 @@
 rule robustness:
-    """The feasibility condition tested: the proposed tube (both alpha modes, and a fast
+    """The feasibility condition tested: the studied method's tube (both alpha modes, and a fast
     and a weak-actuator variant) with the saturated PPC under seeded random and
     worst-case disturbances bounded by d_up (stt.studies.robustness)."""
     output:
@@ -9,7 +9,7 @@ rule robustness:
         cfg=canonical(
             {
                 **sections("task", "system", "controller", "simulation", "robustness"),
-                "synthesis": {"proposed": config["synthesis"]["proposed"]},
+                "synthesis": {STUDIED: config["synthesis"][STUDIED]},
             }
         ),
     conda:

@@ -19,7 +19,7 @@ rule simulate:
 
 
 rule simulate_saturated:
-    """A proposed tube (the paper's reading or the sufficient one) with the saturated PPC of
+    """The subject's tube (the paper's reading or the sufficient one) with the saturated PPC of
     eq. control_scheme."""
     input:
         tube=f"{RESULTS}/tubes/{{method}}.json",

@@ -22,7 +22,7 @@ rule claim_robustness:
     paper run's log of its subject (proposed): does the effort claim of Section Comparison
     depend on Z3's pick?"""
     input:
-        proposed=f"{RESULTS}/logs/{COMPARISON.subject}.mcap",
+        subject=f"{RESULTS}/logs/{COMPARISON.subject}.mcap",
     output:
         csv=f"{RESULTS}/claim_robustness.csv",
         summary=f"{RESULTS}/claim_robustness_summary.json",

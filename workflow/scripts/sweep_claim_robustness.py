@@ -9,7 +9,7 @@ from stt.studies.sweep import claim_robustness, claim_robustness_summary
 with logged(snakemake.log[0]):
     cfg, grid = snakemake.params.cfg, snakemake.params.grid
     cmp = stt.methods.comparison({"comparison": snakemake.params.comparison})
-    table, proposed = claim_robustness(stt.Scenario.from_config(cfg), snakemake.input.proposed, **grid, comparison=cmp)
+    table, proposed = claim_robustness(stt.Scenario.from_config(cfg), snakemake.input.subject, **grid, comparison=cmp)
     summary = claim_robustness_summary(table, proposed, grid=grid, paper_das=cfg["synthesis"][cmp.baseline])
     write_csv(table, snakemake.output.csv)
     write_json(snakemake.output.summary, summary)

@@ -18,6 +18,7 @@ from ...core.errors import SynthesisError
 from ...tracking.stage_bounds import STAGE_KEYS, StageInfeasible, stage_rows
 from ..options import ProposedOptions, check_sample_times
 from ..registry import MethodResult, Variant
+from .diagnosis import diagnose, explain
 
 __all__ = ["METHOD", "ProposedMethod"]
 
@@ -42,8 +43,6 @@ class ProposedMethod:
     published_key = "proposed"
     #: Its column header in the paper's Table (LaTeX).
     tex_label = "Proposed"
-    #: Its infeasibility is explained by ``stt.config.diagnosis`` (necessary conditions of its NLP, ``stt.diagnose``).
-    diagnosed = True
     #: A study's ``proposed`` is the paper's reading, whatever the base config's ``alpha_mode``.
     study_overrides = {"alpha_mode": "paper"}
     #: Runs named ``proposed-<variant>`` (the workflow's and the populations'); those with
@@ -70,6 +69,16 @@ class ProposedMethod:
         from .driver import ProposedSynthesizer
 
         return tuple(ProposedSynthesizer.structure_of(scenario.task, scenario.options_for(self.name)).values())
+
+    def diagnose(self, scenario) -> list[str]:
+        """Why the synthesis finds no tube for ``scenario``, in its terms
+        ([`stt.methods.proposed.diagnosis`][stt.methods.proposed.diagnosis]: necessary conditions of its NLP)."""
+        options = scenario.options_for(self.name)
+        try:
+            condition = scenario.actuator_condition(options.alpha_mode, w_min=options.w_min)
+        except ValueError as exc:
+            return [f"the actuator row cannot be formed: {exc}"]
+        return explain(diagnose(scenario.task, options, condition), options)
 
     def check(self, options: ProposedOptions, task) -> None:
         check_sample_times(options.sample_dt, task.t_c, where="synthesis.proposed")

@@ -27,7 +27,7 @@ no tube, and names the config key to change with a value that would pass that ch
     ``t_c`` has no tube.
 
 A task that passes every check may still defeat the solver (a layout that needs a higher
-``synthesis.proposed.degree`` than the default); [`diagnose`][stt.config.diagnosis.diagnose] then says so.
+``synthesis.proposed.degree`` than the default); [`diagnose`][stt.methods.proposed.diagnosis.diagnose] then says so.
 """
 
 from __future__ import annotations
