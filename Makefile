@@ -47,9 +47,10 @@ docs: $(STAMP)
 artifacts: $(STAMP)
 	$(BIN)/snakemake -j2
 
-# Two test processes (the machine's two cores); a test file runs in one of them.
+# Two test processes (the machine's two cores); a test file runs in one of them, the files
+# handed out longest first (tests/conftest.py; xdist's own reorder, by number of tests, is off).
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder
 
 # Mutation testing of the proof-carrying functions (tools/mutation.py, docs/design.md
 # "Mutation testing"): fails unless every mutant not listed as equivalent is killed.

@@ -95,16 +95,18 @@ class Trial:
         return Scenario.from_config(subset(self.scenario.config, SIMULATION_KEYS))
 
 
-def run_trial(scenario: Scenario, *, method: str, kind: str, files: Mapping[str, Path], m: int) -> Trial:
+def run_trial(scenario: Scenario, *, method: str, kind: str, files: Mapping[str, Path] | None, m: int) -> Trial:
     """Synthesize ``kind`` (a registered tube method) on ``scenario``, certify it and log its
-    unsaturated PPC run as ``method`` (a study's name for the variant). An infeasible
+    unsaturated PPC run as ``method`` (a study's name for the variant); with ``files`` None the
+    trial writes nothing (the claim-robustness study keeps its rows only). An infeasible
     synthesis removes the method's earlier files and returns a trial with its ``failure``."""
+    files = files if files is not None else {"tube": None, "certificate": None, "log": None}
     t0 = time.perf_counter()
     trial = Trial(method=method, scenario=scenario)
     try:
         trial.result = synthesize(scenario, method=kind, out=files["tube"])
     except SynthesisError as exc:
-        remove_files(files)
+        remove_files({k: p for k, p in files.items() if p is not None})
         trial.failure = exc
         trial.seconds = {"synthesis_s": time.perf_counter() - t0}
         return trial

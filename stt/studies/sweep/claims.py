@@ -14,14 +14,13 @@ from typing import Any, Mapping, Sequence
 import pandas as pd
 
 from ...analysis.claims import BASELINE_COLUMNS, BOTH_HOLD_COLUMN, EXCEEDS_LIMIT, SUBJECT_COLUMNS, WITHIN_LIMIT
-from ...analysis.effort import effort_of, effort_table, peaks
-from ...api import certify, simulate, synthesize
+from ...analysis.effort import effort_table, peaks
 from ...config.overrides import _is_number, apply
 from ...config.scenario import Scenario
 from ...config.validate import ConfigError
-from ...core.errors import SynthesisError
 from ...io.progress import progress
 from ...methods.registry import Comparison, comparison
+from ..engine import Trial, run_trial
 
 __all__ = ["CLAIM_COLUMNS", "claim_columns", "check_claim_robustness", "claim_robustness", "claim_robustness_summary"]
 
@@ -91,29 +90,28 @@ def claim_robustness(scenario, proposed_log, *, degrees: Sequence[int], sample_d
         variant = Scenario.from_config(apply(scenario.config, {f"{section}.degree": int(degree),
                                                                f"{section}.sample_dt": float(dt),
                                                                f"{section}.seed": int(seed)}))
-        try:
-            result = synthesize(variant, method=cmp.baseline)
-        except SynthesisError as exc:
-            row.update(feasible=False, status=exc.status or "failed", message=str(exc).replace("\n", " "))
+        trial = run_trial(variant, method=cmp.baseline, kind=cmp.baseline, files=None, m=m)
+        if not trial.feasible:
+            row.update(feasible=False, status=trial.failure.status or "failed",
+                       message=str(trial.failure).replace("\n", " "))
             rows.append(row)
             continue
-        rows.append(_variant_row(row, variant, result, cmp, proposed_under, p_sq, u_max))
+        rows.append(_variant_row(row, trial, cmp, proposed_under, p_sq, u_max))
     table = pd.DataFrame(rows, columns=claim_columns(m))
     proposed_doc = {"u_max": u_max, "status": proposed["status"], "under_u_max": proposed_under,
                     **{f"u{i + 1}_peak": p_peaks[i] for i in range(m)}, **{f"u{i + 1}_sum_sq": p_sq[i] for i in range(m)}}
     return table, proposed_doc
 
 
-def _variant_row(row: dict, variant, result, cmp: Comparison, subject_under, p_sq, u_max) -> dict:
-    """One feasible variant's row: its certificate, its unsaturated run, the reduction and the flag."""
-    m, b = len(p_sq), BASELINE_COLUMNS
-    cert = certify(variant, result)
-    log = simulate(variant, result)
-    effort = effort_of(log, method=cmp.baseline)
-    peaks_ = peaks(effort)
-    sq = [r["sum_sq"] for r in effort]
+def _variant_row(row: dict, trial: Trial, cmp: Comparison, subject_under, p_sq, u_max) -> dict:
+    """One feasible variant's row (its [`Trial`][stt.studies.engine.Trial]): its certificate, its unsaturated
+    run, the reduction and the flag."""
+    m, b, log = len(p_sq), BASELINE_COLUMNS, trial.log
+    peaks_ = [trial.effort[f"u{i + 1}_peak"] for i in range(m)]
+    sq = [trial.effort[f"u{i + 1}_sum_sq"] for i in range(m)]
     completed = log.status == "completed"
-    row.update({"feasible": True, "status": result.status, "certificate_passed": bool(cert.passed), f"{b}_status": str(log.status)})
+    row.update({"feasible": True, "status": trial.result.status, "certificate_passed": bool(trial.certificate.passed),
+                f"{b}_status": str(log.status)})
     row.update({f"{b}_u{i + 1}_peak": peaks_[i] for i in range(m)})
     if completed:
         row.update({f"{b}_u{i + 1}_sum_sq": sq[i] for i in range(m)})
