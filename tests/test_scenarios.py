@@ -54,8 +54,12 @@ def test_scenario_runs_through_the_command_line(tmp_path, config, m, n_state):
 
 
 def test_second_order_scenario_runs_through_the_workflow(tmp_path):
+    """Every rule of the paper run on the second-order scenario. Its claim-robustness grid is cut
+    to one variant (a second config file, as a user would give one): the study's 45 cascade runs
+    were a third of the test, and the 3-D scenario's test runs its whole grid."""
     work = copy_repo(tmp_path)
-    snakemake(work, "-j2", "--configfile", "config/scenarios/omni_acceleration.yaml")
+    (work / "one_variant.yaml").write_text("claim_robustness: {degrees: [5], sample_dts: [0.5], seeds: [0]}\n")
+    snakemake(work, "-j2", "--configfile", "config/scenarios/omni_acceleration.yaml", "one_variant.yaml")
     results = work / "results" / "omni-acceleration"
     for name in ("effort.csv", "replay.csv", "robustness.csv", "claim_robustness.csv", "logs/proposed-saturated.mcap"):
         assert (results / name).stat().st_size > 0, name

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -186,7 +187,12 @@ def test_a_killed_run_reruns_to_completion_with_valid_outputs_and_the_clean_runs
 
     from stt.logs.writer import validate_log
 
-    work = copy_repo(tmp_path)
+    # The clean run with its tubes, certificates and logs gone: the run below synthesizes,
+    # certifies and simulates again, with the figures, tables and studies that read them (the
+    # robustness study, the effort limit and the replay read neither and are not redone).
+    work = private_copy(paper_run, tmp_path / "work")
+    for name in ("tubes", "certificates", "logs"):
+        shutil.rmtree(work / "results/paper" / name)
     proc = subprocess.Popen([str(SNAKEMAKE), "-j2"], cwd=work, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)
     deadline = time.monotonic() + 60
