@@ -14,6 +14,7 @@ import struct
 
 import pandas as pd
 import pytest
+import yaml
 from workflow_helpers import copy_repo, snakemake
 
 from stt.analysis.report import TABLE_ROWS, parse_table_tex
@@ -23,10 +24,18 @@ pytestmark = pytest.mark.workflow
 RUN = "aerial-3d"
 
 
+#: The scenario with a claim-robustness grid of four baseline variants: the scenario's own has
+#: 30, each a Z3 synthesis, a certificate and a 3-D run, most of this file's time. The study's
+#: rows are tested in tests/test_sweep.py; the paper run (tests/test_workflow.py) runs a whole grid.
+GRID = {"degrees": [4, 5], "sample_dts": [0.5], "seeds": [0, 1]}
+CONFIGS = ("config/scenarios/aerial_3d.yaml", "grid.yaml")
+
+
 @pytest.fixture(scope="module")
 def aerial_run(tmp_path_factory):
     work = copy_repo(tmp_path_factory.mktemp("aerial"))
-    snakemake(work, "-j2", "--configfile", "config/scenarios/aerial_3d.yaml")
+    (work / "grid.yaml").write_text(yaml.safe_dump({"claim_robustness": GRID}))
+    snakemake(work, "-j2", "--configfile", *CONFIGS)
     return work
 
 
@@ -57,7 +66,8 @@ def test_3d_robustness_rows_cover_every_axis_and_corner(aerial_run):
     assert set(summary["variant"]) == {"default", "fast t_c=4", "weak u_max=0.6", "tight t_c=5.5"}
     claim = pd.read_csv(results / "claim_robustness.csv")
     assert {"das_u3_peak", "das_u3_sum_sq", "reduction_u3"} <= set(claim.columns)
-    assert len(claim) == 3 * 2 * 5  # the scenario's grid: degrees x sample steps x seeds
+    assert len(claim) == 2 * 1 * 2  # the grid given: degrees x sample steps x seeds
+    assert sorted(zip(claim["degree"], claim["seed"])) == [(4, 0), (4, 1), (5, 0), (5, 1)]
 
 
 def test_3d_figures_have_a_panel_per_axis(aerial_run):
@@ -90,5 +100,5 @@ def test_3d_reproduction_report_says_what_it_skipped_and_reports_the_studies(aer
 
 
 def test_3d_rerun_with_nothing_changed_runs_nothing(aerial_run):
-    proc = snakemake(aerial_run, "-j2", "-n", "--configfile", "config/scenarios/aerial_3d.yaml")
+    proc = snakemake(aerial_run, "-j2", "-n", "--configfile", *CONFIGS)
     assert "Nothing to be done" in proc.stdout + proc.stderr
