@@ -100,20 +100,20 @@ def run_trial(scenario: Scenario, *, method: str, kind: str, files: Mapping[str,
     unsaturated PPC run as ``method`` (a study's name for the variant); with ``files`` None the
     trial writes nothing (the claim-robustness study keeps its rows only). An infeasible
     synthesis removes the method's earlier files and returns a trial with its ``failure``."""
-    files = files if files is not None else {"tube": None, "certificate": None, "log": None}
+    files = dict(files or {})
     t0 = time.perf_counter()
     trial = Trial(method=method, scenario=scenario)
     try:
-        trial.result = synthesize(scenario, method=kind, out=files["tube"])
+        trial.result = synthesize(scenario, method=kind, out=files.get("tube"))
     except SynthesisError as exc:
-        remove_files({k: p for k, p in files.items() if p is not None})
+        remove_files(files)
         trial.failure = exc
         trial.seconds = {"synthesis_s": time.perf_counter() - t0}
         return trial
     t1 = time.perf_counter()
-    trial.certificate = certify(scenario, trial.result, out=files["certificate"])
+    trial.certificate = certify(scenario, trial.result, out=files.get("certificate"))
     t2 = time.perf_counter()
-    trial.log = simulate(trial.simulation_scenario, trial.result, method=method, out=files["log"])
+    trial.log = simulate(trial.simulation_scenario, trial.result, method=method, out=files.get("log"))
     t3 = time.perf_counter()
     trial.effort = log_effort(trial.log, m)
     trial.seconds = {"synthesis_s": t1 - t0, "certify_s": t2 - t1, "simulate_s": t3 - t2}
