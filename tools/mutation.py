@@ -82,18 +82,22 @@ FAST_TESTS = ["tests/test_certificate.py", "tests/test_effort.py", "tests/test_s
 # test_lazy_rows: the NLP built with a pair set (rows: lazy) is the only caller that gives one.
 TESTS = FAST_TESTS + ["tests/test_bernstein.py", "tests/test_lazy_rows.py"]
 # CI's subset (.ci/run, its own timed step): the functions a proved verdict or a headline
-# figure rests on directly: the certificate's decisions, the effort figures, the branch and
-# bound behind the certified lower bounds (hull bounds, halving, the certified minimum), the
-# avoidance rows the proof of a piece's clearance reads, the claims' per-run verdicts, and the claims' shares, per-input
-# test, exit counts and effort reductions. The rest of SCOPE (the actuator reading, the
-# separation LPs, the Bernstein algebra's other functions and the nonpositive set, the NLP's
-# rows, the rest of the claim evaluation) is enforced by make mutation only: all of it takes
-# tens of minutes on two shared cores (docs/design.md "Mutation testing" gives the counts).
+# figure rests on directly: the certificate's decisions, the obstacle's separating functions
+# and containment margins its proof reads (the separation LPs), the effort figures, the branch
+# and bound behind the certified lower bounds (hull bounds, halving, the certified minimum),
+# the avoidance rows the proof of a piece's clearance reads, the NLP's row bounds and their
+# tightening (the strict feasibility a returned tube is judged by) and its parameter vector,
+# the claims' per-run verdicts, and the claims' shares, per-input test, exit counts and effort
+# reductions. The rest of SCOPE (the NLP's rows themselves, the actuator reading, the Bernstein
+# algebra's other functions and the nonpositive set, the rest of the claim evaluation) is
+# enforced by make mutation only (docs/design.md "Mutation testing" gives the counts and the cost).
 CI_SCOPE = {
     "stt.certificate.all_t": SCOPE["stt.certificate.all_t"],
+    "stt.core.separation": SCOPE["stt.core.separation"],
     "stt.analysis.effort": SCOPE["stt.analysis.effort"],
     "stt.core.bernstein": ["hull_bounds", "_halve", "minimize_max"],
     "stt.methods.proposed.avoidance": ["avoidance_rows"],
+    "stt.methods.proposed.nlp": ["ProposedSynthesizer._bounds", "ProposedSynthesizer._params"],
     "stt.analysis.claims": SCOPE["stt.analysis.claims"],
     "stt.studies.population.claims": ["_share", "_each_input", "_exits", "reduction_table"],
 }
