@@ -404,11 +404,15 @@ class _BatchLoop:
 
     def period(self, k: int, x, u):
         """Control period ``k`` under the held input ``u``: in closed form where ``f + g u`` is
-        held (`held_period`), else RK4 step by step; returns the state of the runs kept."""
+        held (`held_period`) over more than one RK4 step, else RK4 step by step; returns the
+        state of the runs kept."""
         live, i0, half = self.live, 2 * k * self.sub, self.half
         # The disturbance over this control period for the working set: (A, 2 sub + 1, n).
         D = live.tables[np.arange(live.ids.size)[:, None], self.idx[:, i0: i0 + 2 * self.sub + 1][live.pattern]]
-        held = self.system.held_rate(x, u)
+        # One RK4 step per period (control_period = dt, as in the sound tube's 1 ms check): the
+        # step is cheaper than the closed form's set-up (1.0 s against 1.4 s for the five worst
+        # cases on the paper task) and makes the same additions.
+        held = self.system.held_rate(x, u) if self.sub > 1 else None
         if held is not None and live.out_rows.size:
             filled = self.outward_period(x, held, D, i0)
             if filled is None:  # an outward sign changes within the period: step by step
