@@ -9,19 +9,24 @@ from __future__ import annotations
 import copy
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
-from paper_data import PUBLISHED_C, PUBLISHED_W
+from paper_data import CONFIG_PATH, PUBLISHED_C, PUBLISHED_W
 
 from stt.config.scenario import Scenario
+from stt.config.validate import load_config
 from stt.core.tube import BernsteinTube
 from stt.methods.options import ProposedOptions
 from stt.methods.proposed.driver import synthesizer_for
+from stt.studies.robustness import monte_carlo
 from stt.tracking.control import PPController
 from stt.tracking.disturbance import Disturbance
 from stt.tracking.simulator import SimulationOptions, simulate
+from stt.tracking.systems import OmnidirectionalRobot
 
 PUBLISHED = Path(__file__).resolve().parents[1] / "reference" / "paper_published.json"
 
@@ -177,3 +182,25 @@ def test_the_vendored_reference_is_the_tube_the_tests_transcribe():
     doc = json.loads(PUBLISHED.read_text())["published_proposed_tube"]
     assert doc["center_control_points"] == PUBLISHED_C
     assert doc["width_control_points"] == PUBLISHED_W
+
+
+class _SteppedRobot(OmnidirectionalRobot):
+    """The paper's robot without its held rate: the simulator steps every period RK4 by RK4."""
+
+    def held_rate(self, x, u):
+        return None
+
+
+@pytest.mark.parametrize("control_period", [0.03, 0.001])
+def test_the_closed_form_period_makes_the_step_loops_additions_bit_for_bit(control_period):
+    """``held_period`` (and ``outward_period``'s fill) claim the step loop's additions exactly,
+    and a one-step period is stepped outright: the random, outward and corner runs of
+    ``monte_carlo`` give equal tables with and without the held rate (tube exits included)."""
+    scenario = Scenario.from_config(load_config(CONFIG_PATH))
+    tube = BernsteinTube(PUBLISHED_C, PUBLISHED_W, scenario.task.t_c)
+    sim = replace(scenario.require("simulation"), control_period=control_period)
+    runs = {name: monte_carlo(tube, scenario.controller_for(saturated=True), sim, d_up=[0.05, 0.05], n=2, seed=3,
+                              hold_s=[0.1], system=system)
+            for name, system in (("held", OmnidirectionalRobot()), ("stepped", _SteppedRobot()))}
+    assert len(runs["held"]) == 7
+    pd.testing.assert_frame_equal(runs["held"], runs["stepped"], check_exact=True)
