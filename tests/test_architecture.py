@@ -25,8 +25,6 @@ MAX_FUNCTION_LINES = 60
 #: The functions above the limit (docs/design.md section 6), each at its length today.
 LONG_FUNCTIONS = {
     "stt/certificate/all_t.py:certify": 68,
-    "stt/methods/proposed/nlp.py:__init__": 131,
-    "stt/methods/proposed/nlp.py:solve": 96,
 }
 
 

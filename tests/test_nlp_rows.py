@@ -396,3 +396,49 @@ def test_a_pair_set_builds_only_its_pieces_rows():
         n = 0 if rows is None else rows.stop - rows.start
         assert n == len(pieces), (j, n)
         assert full._group_slices[f"obstacle:{j}"].stop - full._group_slices[f"obstacle:{j}"].start == 4
+
+
+def _rows_at(s: ProposedSynthesizer, task: Task, opts: ProposedOptions, C: np.ndarray, W: np.ndarray, breaks):
+    """Every row group of ``s`` at the tube ``(C, W)`` (lifted variables and ``z`` computed from it)."""
+    mats = piece_matrices(D, breaks)
+    x = s._pack(task, C, W, mats, breaks)
+    return _groups(s, task, x, s._params(task, ACTUATOR, opts, U_MAX, mats, None, breaks))
+
+
+@pytest.mark.parametrize("pairs", [((1, 3), (0, 2), ()), ((0,), (3,), (1, 2))])
+def test_a_pair_set_holds_the_full_nlps_rows_of_its_pieces_for_a_moving_obstacle(pairs):
+    """With ``pairs`` (rows: lazy), obstacle ``j``'s hull and smoothed rows are the full NLP's rows
+    of the pieces it lists, block for block, at any tube: a moving obstacle's rows read the
+    offsets of their own pieces (columns ``k (r + 1) .. (k + 1)(r + 1)`` of its parameter), not
+    the first pieces'."""
+    moving = Polytope(A=TRIANGLE.A, b=TRIANGLE.b, name="triangle", translation=((0.0, 0.0), (0.9, -0.4), (1.6, 0.5)))
+    task, opts = _task(obstacles=(moving, HALF_PLANE, WEDGE)), _options("subdivision", pieces=4)
+    full = _built(task, opts)
+    lazy = ProposedSynthesizer(**ProposedSynthesizer.structure_of(task, opts, pairs=pairs))
+    assert full.motion_degrees[0] == D and lazy.lifted == tuple(sorted(set().union(*pairs)))
+    rng = np.random.default_rng(5)
+    C, W = rng.uniform(0.0, 4.0, (task.m, N)), rng.uniform(0.1, 0.6, (task.m, N))
+    breaks = np.array([0.0, 0.2, 0.45, 0.8, 1.0])  # uneven: every piece's offsets differ
+    got, want = _rows_at(lazy, task, opts, C, W, breaks), _rows_at(full, task, opts, C, W, breaks)
+    for j, (o, pieces) in enumerate(zip(task.obstacles, pairs)):
+        block = o.n_faces * (full.motion_degrees[j] + 1 if full.motion_degrees[j] >= 0 else N)
+        hull = want[f"hull:{o.name}"].reshape(4, block)
+        np.testing.assert_array_equal(got[f"hull:{o.name}"], hull[list(pieces)].ravel(), err_msg=o.name)
+        np.testing.assert_array_equal(got[f"obstacle:{o.name}"], want[f"obstacle:{o.name}"][list(pieces)], err_msg=o.name)
+    assert not np.array_equal(want["hull:triangle"].reshape(4, -1)[1], want["hull:triangle"].reshape(4, -1)[0])
+
+
+def test_an_empty_pair_set_lifts_no_piece_and_keeps_the_other_rows():
+    """A lazy NLP whose relaxation is far from every obstacle holds no pair: no piece is lifted,
+    no avoidance row exists, and the task's rows are those of the full NLP."""
+    task, opts = _task(), _options("subdivision", pieces=2)
+    empty = ProposedSynthesizer(**ProposedSynthesizer.structure_of(task, opts, pairs=((), (), ())))
+    assert empty.lifted == () and empty._nvar == 2 * task.m * N + 2 * task.m  # C, W, cdot_max, wdot_min
+    sizes = {name: sl.stop - sl.start for name, sl in empty._group_slices.items()}
+    assert {k: v for k, v in sizes.items() if k.startswith(("hull", "obstacle", "piece_lift"))} == {
+        "piece_lift": 0, "hull:0": 0, "obstacle:0": 0, "hull:1": 0, "obstacle:1": 0, "hull:2": 0, "obstacle:2": 0}
+    C, W = np.random.default_rng(2).uniform(0.0, 4.0, (task.m, N)), np.full((task.m, N), 0.2)
+    breaks = initial_breaks(2)
+    got, want = _rows_at(empty, task, opts, C, W, breaks), _rows_at(_built(task, opts), task, opts, C, W, breaks)
+    for name in ("width_min", "center_speed", "width_rate", "actuator", "start_point", "start_set", "target_set", "workspace"):
+        np.testing.assert_array_equal(got[name], want[name], err_msg=name)

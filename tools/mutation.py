@@ -42,9 +42,11 @@ ALLOWLIST = REPO / "tools" / "mutation_equivalent.json"
 # - the Bernstein algebra the certified bounds rest on (stt.core.bernstein: basis, derivative, de
 #   Casteljau split and restriction, hull bounds, the certified minimum's branch and bound,
 #   the nonpositive set, the exact change of basis the baseline's tube is certified through);
-# - the NLP's rows (eq. stts_opt): the rows and the variables' layout
-#   (ProposedSynthesizer.__init__), their bounds and tightening (_bounds), the parameter
-#   vector (_params) and the avoidance rows on the pieces (stt.methods.proposed.avoidance);
+# - the NLP's rows (eq. stts_opt): the rows both forms share (task_rows), the sampled and the
+#   subdivision form's rows (_sampled_rows, _piece_rows), the variables' and the rows' layout
+#   (__init__, _symbols, _Rows, _epigraph_slices), their bounds and tightening (_bounds), the
+#   parameter vector (_Symbols.parameters, _params) and the avoidance rows on the pieces
+#   (stt.methods.proposed.avoidance);
 # - the effort figures (stt.analysis.effort), the claims' per-run verdicts (stt.analysis.claims) and the
 #   claim evaluation (stt.studies.population.claims: the shares, tallies, reductions and intervals of C1..C5).
 # Not here (docs/design.md "Mutation testing"): the certificate's other conditions, report
@@ -59,7 +61,11 @@ SCOPE = {
     "stt.core.bernstein": ["_as_points", "basis_matrix", "evaluate", "derivative", "elevate", "subdivide", "restrict",
                       "hull_bounds", "monomial_to_bernstein", "bernstein_to_monomial", "minimize_max", "_halve",
                       "minimize_each", "nonpositive_intervals"],
-    "stt.methods.proposed.nlp": ["ProposedSynthesizer.__init__", "ProposedSynthesizer._bounds", "ProposedSynthesizer._params"],
+    "stt.methods.proposed.nlp": ["task_rows", "_Rows.add", "_Rows.bounds", "_Rows.slices", "_Symbols.parameters",
+                                 "ProposedSynthesizer.__init__", "ProposedSynthesizer._symbols",
+                                 "ProposedSynthesizer._sampled_rows", "ProposedSynthesizer._piece_rows",
+                                 "ProposedSynthesizer._epigraph_slices", "ProposedSynthesizer._bounds",
+                                 "ProposedSynthesizer._params"],
     "stt.methods.proposed.avoidance": ["avoidance_rows", "piece_matrices"],
     "stt.analysis.claims": ["_arrays", "within_limit", "exceeds_limit", "reduction", "reduction_holds", "reduced_effort",
                             "Judgement.verdict"],
@@ -85,19 +91,21 @@ TESTS = FAST_TESTS + ["tests/test_bernstein.py", "tests/test_lazy_rows.py"]
 # figure rests on directly: the certificate's decisions, the obstacle's separating functions
 # and containment margins its proof reads (the separation LPs), the effort figures, the branch
 # and bound behind the certified lower bounds (hull bounds, halving, the certified minimum),
-# the avoidance rows the proof of a piece's clearance reads, the NLP's row bounds and their
-# tightening (the strict feasibility a returned tube is judged by) and its parameter vector,
-# the claims' per-run verdicts, and the claims' shares, per-input test, exit counts and effort
-# reductions. The rest of SCOPE (the NLP's rows themselves, the actuator reading, the Bernstein
-# algebra's other functions and the nonpositive set, the rest of the claim evaluation) is
-# enforced by make mutation only (docs/design.md "Mutation testing" gives the counts and the cost).
+# the avoidance rows the proof of a piece's clearance reads, the NLP's rows both forms share and
+# the subdivision form's rows on the pieces, their bounds and tightening (the strict feasibility
+# a returned tube is judged by) and the parameter vector, the claims' per-run verdicts, and the
+# claims' shares, per-input test, exit counts and effort reductions. The rest of SCOPE (the
+# NLP's layout and its sampled form, the actuator reading, the Bernstein algebra's other
+# functions and the nonpositive set, the rest of the claim evaluation) is enforced by make
+# mutation only (docs/design.md "Mutation testing" gives the counts and the cost).
 CI_SCOPE = {
     "stt.certificate.all_t": SCOPE["stt.certificate.all_t"],
     "stt.core.separation": SCOPE["stt.core.separation"],
     "stt.analysis.effort": SCOPE["stt.analysis.effort"],
     "stt.core.bernstein": ["hull_bounds", "_halve", "minimize_max"],
     "stt.methods.proposed.avoidance": ["avoidance_rows"],
-    "stt.methods.proposed.nlp": ["ProposedSynthesizer._bounds", "ProposedSynthesizer._params"],
+    "stt.methods.proposed.nlp": ["task_rows", "ProposedSynthesizer._piece_rows", "ProposedSynthesizer._bounds",
+                                 "_Symbols.parameters", "ProposedSynthesizer._params"],
     "stt.analysis.claims": SCOPE["stt.analysis.claims"],
     "stt.studies.population.claims": ["_share", "_each_input", "_exits", "reduction_table"],
 }

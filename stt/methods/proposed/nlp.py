@@ -60,6 +60,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -99,6 +100,114 @@ SNAP_ROUNDING = 1e-12
 """Allowed excess on a polished end-point row: the rounding of the task's decimals."""
 
 
+@dataclass(frozen=True)
+class _Symbols:
+    """The NLP's symbols: the decision variables ``C, W, cdot_max, wdot_min`` of eq. ``stts_opt``
+    and the parameters every solve sets (module docstring), with the obstacles' ``A, b`` and
+    the pieces' restriction matrices ``R``."""
+
+    C: ca.SX
+    W: ca.SX
+    cdot_max: ca.SX
+    wdot_min: ca.SX
+    u_max: ca.SX
+    alpha: ca.SX
+    beta: ca.SX
+    y0: ca.SX
+    delta: ca.SX
+    w_min: ca.SX
+    s_lo: ca.SX
+    s_hi: ca.SX
+    t_lo: ca.SX
+    t_hi: ca.SX
+    y_lo: ca.SX
+    y_hi: ca.SX
+    t_c: ca.SX
+    k: ca.SX
+    d_safe: ca.SX
+    kappa: ca.SX
+    A: list
+    b: list
+    R: list
+
+    def parameters(self) -> list[ca.SX]:
+        """The parameter vector's parts, in the order `ProposedSynthesizer._params` fills them."""
+        head = [self.u_max, self.alpha, self.beta, self.y0, self.delta, self.w_min, self.s_lo, self.s_hi, self.t_lo,
+                self.t_hi, self.y_lo, self.y_hi, self.t_c, self.k, self.d_safe, self.kappa]
+        return head + [ca.vertcat(*a.nonzeros()) for a in self.A] + [ca.vec(b) for b in self.b] + [ca.vec(r) for r in self.R]
+
+
+class _Rows:
+    """The constraint groups ``(name, g, lbg, ubg)`` in the order they are added; each group's
+    name is its key in ``SynthesisResult.residuals``."""
+
+    def __init__(self):
+        self.groups: list[tuple[str, ca.SX, np.ndarray, np.ndarray]] = []
+
+    def add(self, name: str, expr, lb: float, ub: float) -> None:
+        expr = ca.vec(expr)
+        self.groups.append((name, expr, np.full(expr.shape[0], lb), np.full(expr.shape[0], ub)))
+
+    def g(self) -> ca.SX:
+        return ca.vertcat(*[group[1] for group in self.groups])
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        return np.concatenate([group[2] for group in self.groups]), np.concatenate([group[3] for group in self.groups])
+
+    def slices(self) -> dict[str, slice]:
+        out, offset = {}, 0
+        for name, expr, _, _ in self.groups:
+            out[name] = slice(offset, offset + expr.shape[0])
+            offset += expr.shape[0]
+        return out
+
+
+def task_rows(rows: _Rows, s: _Symbols, workspace: bool) -> None:
+    """The rows of eq. ``stts_opt`` that both avoidance forms share (the module docstring's table,
+    ``width_min`` to ``workspace``); each holds for all ``t`` by the convex-hull property."""
+    d, n = s.C.shape[1] - 1, s.C.shape[1]
+    dC = s.C[:, 1:] - s.C[:, :-1]
+    dW = s.W[:, 1:] - s.W[:, :-1]
+    rows.add("width_min", s.W - s.w_min, 0.0, ca.inf)
+    speed = d / s.t_c * dC
+    rows.add("center_speed", ca.vertcat(ca.vec(speed) - ca.repmat(s.cdot_max, d, 1), -ca.vec(speed) - ca.repmat(s.cdot_max, d, 1)),
+             -ca.inf, 0.0)
+    rows.add("width_rate", ca.vec(d / s.t_c * dW) - ca.repmat(s.wdot_min, d, 1), 0.0, ca.inf)
+    rows.add("actuator", s.cdot_max - s.kappa * s.wdot_min - (s.alpha * s.u_max - s.beta), -ca.inf, 0.0)
+    rows.add("start_point", ca.sumsqr(s.C[:, 0] - s.y0) - s.delta**2, -ca.inf, 0.0)
+    rows.add("start_set", ca.vertcat(s.C[:, 0] - s.W[:, 0] - s.s_lo, s.s_hi - s.C[:, 0] - s.W[:, 0]), 0.0, ca.inf)
+    rows.add("target_set", ca.vertcat(s.C[:, d] - s.W[:, d] - s.t_lo, s.t_hi - s.C[:, d] - s.W[:, d]), 0.0, ca.inf)
+    if workspace:  # on every control point, so for all t (convex hull)
+        lower = ca.vec(s.C - s.W - ca.repmat(s.y_lo, 1, n))
+        rows.add("workspace", ca.vertcat(lower, ca.vec(ca.repmat(s.y_hi, 1, n) - s.C - s.W)), 0.0, ca.inf)
+
+
+def ipopt_options(max_iter: int, tol: float, timeout_s: float, avoidance: str) -> dict:
+    """IPOPT's settings for the NLP (``timeout_s`` its ``max_wall_time`` per solve)."""
+    opts = {
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "print_time": False,
+        "ipopt.max_iter": int(max_iter),
+        "ipopt.tol": float(tol),
+        "ipopt.acceptable_tol": 1e-6,
+        "ipopt.mu_strategy": "adaptive",
+        "ipopt.max_wall_time": float(timeout_s),
+        # The tightened bounds are the bounds: no relaxation of them (module docstring).
+        "ipopt.bound_relax_factor": 0.0,
+        # Measured on the paper scenario: same iterations and optimum, ~30 % faster
+        # factorizations (MUMPS ordering 6 keeps the KKT fronts small).
+        "ipopt.mumps_pivot_order": 6,
+        "ipopt.mumps_scaling": 0,
+        "error_on_fail": False,
+    }
+    if avoidance == "sampled":
+        opts["ipopt.fast_step_computation"] = "yes"
+    # Not for subdivision: skipping IPOPT's residual checks there took the paper
+    # scenario from 26 iterations to between 37 and 187 in our measurements.
+    return opts
+
+
 class ProposedSynthesizer:
     """The NLP of eq. ``stts_opt`` built once for a structure; [`solve`][stt.methods.proposed.nlp.ProposedSynthesizer.solve] takes the numbers.
 
@@ -119,124 +228,81 @@ class ProposedSynthesizer:
                            "stages": stages, "motion_degrees": tuple(motion_degrees), "pairs": pairs}
         # Per obstacle: -1 static, else r = max(d, q) of its relative centre (stt.methods.proposed.avoidance).
         self.motion_degrees = tuple(motion_degrees)
-        d = degree
-        n = d + 1
-        C = ca.SX.sym("C", m, n)
-        W = ca.SX.sym("W", m, n)
-        cdot_max = ca.SX.sym("cdot_max", m)
-        wdot_min = ca.SX.sym("wdot_min", m)
-
-        p_u_max = ca.SX.sym("u_max", m)
-        p_alpha = ca.SX.sym("alpha", m)
-        p_beta = ca.SX.sym("beta", m)
-        p_y0 = ca.SX.sym("y0", m)
-        p_delta = ca.SX.sym("delta")
-        p_wmin = ca.SX.sym("w_min")
-        p_s_lo, p_s_hi = ca.SX.sym("S_lo", m), ca.SX.sym("S_hi", m)
-        p_t_lo, p_t_hi = ca.SX.sym("T_lo", m), ca.SX.sym("T_hi", m)
-        p_y_lo, p_y_hi = ca.SX.sym("Y_lo", m), ca.SX.sym("Y_hi", m)
-        p_tc = ca.SX.sym("t_c")
-        p_k = ca.SX.sym("k")
-        p_dsafe = ca.SX.sym("d_safe")
-        p_kappa = ca.SX.sym("kappa", m)  # the actuator row's coefficient on wdot_min (stt.core.actuator)
-        # Only the structurally non-zero entries of each A are symbols (an axis-aligned face
-        # then touches one axis of C and W, halving the Jacobian of the avoidance rows).
-        obs_A = [ca.SX.sym(f"A{j}", _pattern_sparsity(pat, nf, m)) for j, (nf, pat) in enumerate(zip(self.face_counts, face_patterns))]
-        obs_b = [self._rhs_symbol(j, nf) for j, nf in enumerate(self.face_counts)]
-        p_R = [ca.SX.sym(f"R{k}", n, n) for k in range(n_pieces)]
-        params = [p_u_max, p_alpha, p_beta, p_y0, p_delta, p_wmin, p_s_lo, p_s_hi, p_t_lo, p_t_hi, p_y_lo, p_y_hi,
-                  p_tc, p_k, p_dsafe, p_kappa]
-        params += [ca.vertcat(*a.nonzeros()) for a in obs_A] + [ca.vec(b) for b in obs_b] + [ca.vec(r) for r in p_R]
-
-        dC = C[:, 1:] - C[:, :-1]
-        dW = W[:, 1:] - W[:, :-1]
-        groups: list[tuple[str, ca.SX, np.ndarray, np.ndarray]] = []  # (name, g, lbg, ubg)
-
-        def add(name, expr, lb, ub):
-            expr = ca.vec(expr)
-            groups.append((name, expr, np.full(expr.shape[0], lb), np.full(expr.shape[0], ub)))
-
-        add("width_min", W - p_wmin, 0.0, ca.inf)
-        speed = d / p_tc * dC
-        add("center_speed", ca.vertcat(ca.vec(speed) - ca.repmat(cdot_max, d, 1), -ca.vec(speed) - ca.repmat(cdot_max, d, 1)), -ca.inf, 0.0)
-        add("width_rate", ca.vec(d / p_tc * dW) - ca.repmat(wdot_min, d, 1), 0.0, ca.inf)
-        add("actuator", cdot_max - p_kappa * wdot_min - (p_alpha * p_u_max - p_beta), -ca.inf, 0.0)
-        add("start_point", ca.sumsqr(C[:, 0] - p_y0) - p_delta**2, -ca.inf, 0.0)
-        add("start_set", ca.vertcat(C[:, 0] - W[:, 0] - p_s_lo, p_s_hi - C[:, 0] - W[:, 0]), 0.0, ca.inf)
-        add("target_set", ca.vertcat(C[:, d] - W[:, d] - p_t_lo, p_t_hi - C[:, d] - W[:, d]), 0.0, ca.inf)
-        if workspace:  # on every control point, so for all t (convex hull)
-            add("workspace", ca.vertcat(ca.vec(C - W - ca.repmat(p_y_lo, 1, n)), ca.vec(ca.repmat(p_y_hi, 1, n) - C - W)), 0.0, ca.inf)
-
-        stage_x, stage_p, later = sg.stage_groups(W, cdot_max, d / p_tc * dW, stages)  # N >= 2 only
-        for row in later:
-            add(*row)
+        self._n = degree + 1
+        s = self._symbols(face_patterns)
+        rows = _Rows()
+        task_rows(rows, s, workspace)
+        stage_x, stage_p, later = sg.stage_groups(s.W, s.cdot_max, degree / s.t_c * (s.W[:, 1:] - s.W[:, :-1]), stages)
+        for row in later:  # N >= 2 only
+            rows.add(*row)
         extra_x = []
         if avoidance == "sampled":
-            tau = np.linspace(0.0, 1.0, n_samples)
-            basis = np.array([[math.comb(d, i) * s**i * (1 - s) ** (d - i) for i in range(n)] for s in tau])  # (S, n)
-            # Lifted samples: Z = (c(t_s), w(t_s)) are variables tied to (C, W) by linear
-            # equalities, so each log-sum-exp depends on 2m variables only and the Hessian
-            # stays block-sparse (an order of magnitude cheaper than the dense form).
-            Zc = ca.SX.sym("Zc", m, n_samples)
-            Zw = ca.SX.sym("Zw", m, n_samples)
-            extra_x = [ca.vec(Zc), ca.vec(Zw)]
-            add("sample_lift", ca.vertcat(ca.vec(Zc - ca.mtimes(C, basis.T)), ca.vec(Zw - ca.mtimes(W, basis.T))), 0.0, 0.0)
-            for j, (A, b) in enumerate(zip(obs_A, obs_b)):
-                nf = self.face_counts[j]
-                # p[f, s] = A_f c_s - |A_f| w_s - b_f - d_safe   (eq. stt_obs_constr)
-                # A moving obstacle's b is a column per sample, b + A p(t_s) (stt.methods.proposed.avoidance).
-                rhs = b if self.motion_degrees[j] >= 0 else ca.repmat(b, 1, n_samples)
-                P = ca.mtimes(A, Zc) - ca.mtimes(ca.fabs(A), Zw) - rhs - p_dsafe
-                lse = ca.vertcat(*[ca.logsumexp(p_k * P[:, s]) / p_k for s in range(n_samples)]) if nf > 1 else ca.vec(P)
-                add(f"obstacle:{j}", lse, 0.0, ca.inf)
-            self._basis = basis
+            extra_x = self._sampled_rows(rows, s)
         elif self.face_counts:
-            extra_x = self._piece_rows(add, C, W, p_R, obs_A, obs_b, p_k, p_dsafe)
-
-        x = ca.vertcat(ca.vec(C), ca.vec(W), cdot_max, wdot_min, *extra_x, *stage_x)
-        self._z_slices = []
-        if avoidance == "subdivision" and self.face_counts:
-            start = 2 * m * n + 2 * m + 2 * m * n * len(self.lifted)
-            for j, nf in enumerate(self.face_counts):
-                self._z_slices.append(slice(start, start + nf * len(self.pieces_of(j))))
-                start += nf * len(self.pieces_of(j))
+            extra_x = self._piece_rows(rows, s)
+        x = ca.vertcat(ca.vec(s.C), ca.vec(s.W), s.cdot_max, s.wdot_min, *extra_x, *stage_x)
+        self._z_slices = self._epigraph_slices()
         self._nvar = x.shape[0]
-        f = ca.sumsqr(dC)
+        f = ca.sumsqr(s.C[:, 1:] - s.C[:, :-1])
         self._f_fun = ca.Function("f", [x], [f])
-        g = ca.vertcat(*[grp[1] for grp in groups])
-        self._lbg = np.concatenate([grp[2] for grp in groups])
-        self._ubg = np.concatenate([grp[3] for grp in groups])
-        self._group_slices: dict[str, slice] = {}
-        offset = 0
-        for name, expr, _, _ in groups:
-            self._group_slices[name] = slice(offset, offset + expr.shape[0])
-            offset += expr.shape[0]
-        nlp = {"x": x, "p": ca.vertcat(*params, *stage_p), "f": f, "g": g}
+        g = rows.g()
+        self._lbg, self._ubg = rows.bounds()
+        self._group_slices = rows.slices()
+        nlp = {"x": x, "p": ca.vertcat(*s.parameters(), *stage_p), "f": f, "g": g}
         self._g_fun = ca.Function("g", [x, nlp["p"]], [g])
-        opts = {
-            "ipopt.print_level": 0,
-            "ipopt.sb": "yes",
-            "print_time": False,
-            "ipopt.max_iter": int(max_iter),
-            "ipopt.tol": float(tol),
-            "ipopt.acceptable_tol": 1e-6,
-            "ipopt.mu_strategy": "adaptive",
-            "ipopt.max_wall_time": float(timeout_s),
-            # The tightened bounds are the bounds: no relaxation of them (module docstring).
-            "ipopt.bound_relax_factor": 0.0,
-            # Measured on the paper scenario: same iterations and optimum, ~30 % faster
-            # factorizations (MUMPS ordering 6 keeps the KKT fronts small).
-            "ipopt.mumps_pivot_order": 6,
-            "ipopt.mumps_scaling": 0,
-            "error_on_fail": False,
-        }
-        if avoidance == "sampled":
-            opts["ipopt.fast_step_computation"] = "yes"
-        # Not for subdivision: skipping IPOPT's residual checks there took the paper
-        # scenario from 26 iterations to between 37 and 187 in our measurements.
-        self._solver = ca.nlpsol("stt_proposed", "ipopt", nlp, opts)
-        self._n = n
+        self._solver = ca.nlpsol("stt_proposed", "ipopt", nlp, ipopt_options(max_iter, tol, timeout_s, avoidance))
         self.build_time_s = time.perf_counter() - t0
+
+    def _symbols(self, face_patterns: tuple) -> "_Symbols":
+        """The decision variables and the parameters of this structure."""
+        m, n = self.m, self._n
+        sym, patterns = ca.SX.sym, zip(self.face_counts, face_patterns)
+        return _Symbols(
+            C=sym("C", m, n), W=sym("W", m, n), cdot_max=sym("cdot_max", m), wdot_min=sym("wdot_min", m),
+            u_max=sym("u_max", m), alpha=sym("alpha", m), beta=sym("beta", m), y0=sym("y0", m), delta=sym("delta"),
+            w_min=sym("w_min"), s_lo=sym("S_lo", m), s_hi=sym("S_hi", m), t_lo=sym("T_lo", m), t_hi=sym("T_hi", m),
+            y_lo=sym("Y_lo", m), y_hi=sym("Y_hi", m), t_c=sym("t_c"), k=sym("k"), d_safe=sym("d_safe"),
+            kappa=sym("kappa", m),  # the actuator row's coefficient on wdot_min (stt.core.actuator)
+            # Only the structurally non-zero entries of each A are symbols (an axis-aligned face
+            # then touches one axis of C and W, halving the Jacobian of the avoidance rows).
+            A=[sym(f"A{j}", _pattern_sparsity(pat, nf, m)) for j, (nf, pat) in enumerate(patterns)],
+            b=[self._rhs_symbol(j, nf) for j, nf in enumerate(self.face_counts)],
+            R=[sym(f"R{k}", n, n) for k in range(self.n_pieces)])
+
+    def _sampled_rows(self, rows: "_Rows", s: "_Symbols") -> list:
+        """The sampled form's rows (``sample_lift``, ``obstacle:<j>``): the paper's eq.
+        ``stt_obs_constr`` at the ``n_samples`` sample times; returns the lifted samples.
+
+        Lifted samples: ``Z = (c(t_s), w(t_s))`` are variables tied to ``(C, W)`` by linear
+        equalities, so each log-sum-exp depends on ``2 m`` variables only and the Hessian
+        stays block-sparse (an order of magnitude cheaper than the dense form)."""
+        m, d, n_samples = self.m, self.degree, self.n_samples
+        tau = np.linspace(0.0, 1.0, n_samples)
+        basis = np.array([[math.comb(d, i) * t**i * (1 - t) ** (d - i) for i in range(d + 1)] for t in tau])  # (S, n)
+        Zc = ca.SX.sym("Zc", m, n_samples)
+        Zw = ca.SX.sym("Zw", m, n_samples)
+        rows.add("sample_lift", ca.vertcat(ca.vec(Zc - ca.mtimes(s.C, basis.T)), ca.vec(Zw - ca.mtimes(s.W, basis.T))), 0.0, 0.0)
+        for j, (A, b) in enumerate(zip(s.A, s.b)):
+            # p[f, s] = A_f c_s - |A_f| w_s - b_f - d_safe   (eq. stt_obs_constr)
+            # A moving obstacle's b is a column per sample, b + A p(t_s) (stt.methods.proposed.avoidance).
+            rhs = b if self.motion_degrees[j] >= 0 else ca.repmat(b, 1, n_samples)
+            P = ca.mtimes(A, Zc) - ca.mtimes(ca.fabs(A), Zw) - rhs - s.d_safe
+            several = self.face_counts[j] > 1
+            lse = ca.vertcat(*[ca.logsumexp(s.k * P[:, i]) / s.k for i in range(n_samples)]) if several else ca.vec(P)
+            rows.add(f"obstacle:{j}", lse, 0.0, ca.inf)
+        self._basis = basis
+        return [ca.vec(Zc), ca.vec(Zw)]
+
+    def _epigraph_slices(self) -> list[slice]:
+        """Where each obstacle's epigraph variables ``z`` sit in the decision vector (subdivision form)."""
+        if self.avoidance != "subdivision" or not self.face_counts:
+            return []
+        m, n = self.m, self._n
+        start, out = 2 * m * n + 2 * m + 2 * m * n * len(self.lifted), []
+        for j, nf in enumerate(self.face_counts):
+            out.append(slice(start, start + nf * len(self.pieces_of(j))))
+            start += nf * len(self.pieces_of(j))
+        return out
 
     @property
     def lifted(self) -> tuple[int, ...]:
@@ -249,7 +315,7 @@ class ProposedSynthesizer:
         """The pieces on which obstacle ``j``'s rows are present (all but with ``rows: lazy``)."""
         return tuple(range(self.n_pieces)) if self.pairs is None else tuple(self.pairs[j])
 
-    def _piece_rows(self, add, C, W, p_R, obs_A, obs_b, p_k, p_dsafe) -> list:
+    def _piece_rows(self, rows: "_Rows", s: "_Symbols") -> list:
         """The subdivision form's rows per obstacle (``hull:<j>``, ``obstacle:<j>``, [`stt.methods.proposed.avoidance`][stt.methods.proposed.avoidance];
         a moving obstacle's on its relative centre) on the pieces ``pieces_of(j)``; returns the
         lifted piece points and the epigraph variables ``z``.
@@ -258,11 +324,11 @@ class ProposedSynthesizer:
         equalities, shared by all obstacles, so each hull row touches 3 variables."""
         m, n, lifted = self.m, self.degree + 1, self.lifted
         Pc, Pw = ca.SX.sym("Pc", m, n * len(lifted)), ca.SX.sym("Pw", m, n * len(lifted))
-        restricted = [ca.horzcat(*[ca.mtimes(P, p_R[k]) for k in lifted]) if lifted else ca.SX(m, 0) for P in (C, W)]
-        add("piece_lift", ca.vertcat(ca.vec(Pc - restricted[0]), ca.vec(Pw - restricted[1])), 0.0, 0.0)
+        restricted = [ca.horzcat(*[ca.mtimes(P, s.R[k]) for k in lifted]) if lifted else ca.SX(m, 0) for P in (s.C, s.W)]
+        rows.add("piece_lift", ca.vertcat(ca.vec(Pc - restricted[0]), ca.vec(Pw - restricted[1])), 0.0, 0.0)
         blocks = {k: (Pc[:, i * n:(i + 1) * n], Pw[:, i * n:(i + 1) * n]) for i, k in enumerate(lifted)}
         out = [ca.vec(Pc), ca.vec(Pw)]
-        for j, (A, b) in enumerate(zip(obs_A, obs_b)):
+        for j, (A, b) in enumerate(zip(s.A, s.b)):
             present, r = self.pieces_of(j), self.motion_degrees[j]
             z = ca.SX.sym(f"z{j}", self.face_counts[j], len(present))
             out.append(ca.vec(z))
@@ -271,11 +337,11 @@ class ProposedSynthesizer:
                 linear = lse = ca.SX(0, 1)
             elif r >= 0:
                 cols = b if self.pairs is None else ca.horzcat(*[b[:, k * (r + 1):(k + 1) * (r + 1)] for k in present])
-                linear, lse = av.moving_avoidance_rows(own, A, cols, av.elevation_matrix(self.degree, r), z, p_k, p_dsafe)
+                linear, lse = av.moving_avoidance_rows(own, A, cols, av.elevation_matrix(self.degree, r), z, s.k, s.d_safe)
             else:
-                linear, lse = av.avoidance_rows(own, A, b, z, p_k, p_dsafe)
-            add(f"hull:{j}", linear, 0.0, ca.inf)
-            add(f"obstacle:{j}", lse, 0.0, ca.inf)
+                linear, lse = av.avoidance_rows(own, A, b, z, s.k, s.d_safe)
+            rows.add(f"hull:{j}", linear, 0.0, ca.inf)
+            rows.add(f"obstacle:{j}", lse, 0.0, ca.inf)
         return out
 
     def _rhs_symbol(self, j: int, nf: int) -> ca.SX:
@@ -459,18 +525,32 @@ class ProposedSynthesizer:
         """
         if self.structure_of(task, options, n_pieces=self.n_pieces or None, stages=sg.count(stages), pairs=self.pairs) != self._structure:
             raise ValueError("this synthesizer was built for a different problem structure")
-        m, n = task.m, self._n
-        u_max = as_axis_vector(u_max, "controller.u_max", m)
+        u_max = as_axis_vector(u_max, "controller.u_max", task.m)
         if np.any(u_max <= 0):
             raise ValueError(f"controller.u_max: must be positive, got {u_max.tolist()}")
         breaks = self._breaks(breaks, task)
-        mats = av.piece_matrices(self.degree, breaks) if breaks.size else np.zeros((0, n, n))
+        mats = av.piece_matrices(self.degree, breaks) if breaks.size else np.zeros((0, self._n, self._n))
         actuator = actuator or condition_for(options.alpha_mode, bounds, u_max)
         p_val = self._params(task, actuator, options, u_max, mats, stages, breaks)
         lbg, ubg, exact_lbg, snap = self._bounds(task, options)
         if x0 is None:
             x0 = self._initial_guess(task, options.w_min, mats, breaks)
         t0 = time.perf_counter()
+        lbx, ubx = self._variable_bounds(task, options, snap, actuator)
+        sol = self._solver(x0=np.clip(x0, lbx, ubx), p=p_val, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx)
+        solve_time = time.perf_counter() - t0
+        xs = self._polished(task, options, np.asarray(sol["x"]).ravel().copy(), snap, mats, breaks)
+        g = np.asarray(self._g_fun(xs, p_val)).ravel()
+        result = _public(self._result(task, options, actuator, xs, g, exact_lbg, snap, breaks, solve_time))
+        if raise_on_failure and not result.success:
+            _raise_failure(result, task, actuator.rhs)
+        return result
+
+    def _variable_bounds(self, task: Task, options: ProposedOptions, snap: dict,
+                         actuator: ActuatorCondition) -> tuple[np.ndarray, np.ndarray]:
+        """``(lbx, ubx)``: the end points the task pins (``snap``, see `_bounds`), the epigraph
+        variables' floors, and ``wdot_min <= 0`` under the sound reading."""
+        m, n = self.m, self._n
         lbx, ubx = np.full(self._nvar, -np.inf), np.full(self._nvar, np.inf)
         for key, box, col in (("start", task.start, 0), ("target", task.target, n - 1)):
             center = decimal_center(box)
@@ -481,22 +561,26 @@ class ProposedSynthesizer:
             lbx[sl] = np.tile(lo, (sl.stop - sl.start) // lo.size)
         if actuator.sufficient:  # the sound row is derived for wdot_min <= 0 (stt.core.actuator)
             ubx[2 * m * n + m: 2 * m * n + 2 * m] = 0.0
-        sol = self._solver(x0=np.clip(x0, lbx, ubx), p=p_val, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx)
-        solve_time = time.perf_counter() - t0
-        st = self._solver.stats()
-        status = str(st.get("return_status", "unknown"))
-        xs = np.asarray(sol["x"]).ravel().copy()
+        return lbx, ubx
+
+    def _polished(self, task: Task, options: ProposedOptions, xs: np.ndarray, snap: dict, mats, breaks) -> np.ndarray:
+        """IPOPT's point with the pinned end points set exactly (module docstring) and the lifted
+        and stage variables recomputed from the tube."""
+        m, n = self.m, self._n
         C = xs[: m * n].reshape((m, n), order="F")
         W = xs[m * n: 2 * m * n].reshape((m, n), order="F")
-        # Polish the end points the task pins exactly (module docstring).
         for key, box, col in (("start", task.start, 0), ("target", task.target, n - 1)):
             center = decimal_center(box)
             for i in snap[key]:
                 W[i, col] = options.w_min
                 C[i, col] = center[i]
         xs[: m * n], xs[m * n: 2 * m * n] = C.ravel(order="F"), W.ravel(order="F")
-        xs = sg.polish(self._polish_lift(task, xs, C, W, mats, breaks), W, task.t_c, self.stages)
-        g = np.asarray(self._g_fun(xs, p_val)).ravel()
+        return sg.polish(self._polish_lift(task, xs, C, W, mats, breaks), W, task.t_c, self.stages)
+
+    def _residuals(self, task: Task, g: np.ndarray, exact_lbg: np.ndarray, snap: dict) -> dict[str, float]:
+        """The excess of each row group over its untightened bounds (``SynthesisResult.residuals``),
+        obstacles by name; equalities and the pinned end points' rows up to ``SNAP_ROUNDING``."""
+        m = self.m
         viol = np.maximum(np.maximum(exact_lbg - g, g - self._ubg), 0.0)
         equal = self._lbg == self._ubg
         viol[equal] = np.maximum(viol[equal] - SNAP_ROUNDING, 0.0)
@@ -512,9 +596,17 @@ class ProposedSynthesizer:
                 kind, j = name.split(":")
                 label = f"{kind}:{task.obstacles[int(j)].name}"
             residuals[label] = float(viol[sl].max()) if viol[sl].size else 0.0
+        return residuals
+
+    def _result(self, task: Task, options: ProposedOptions, actuator: ActuatorCondition, xs: np.ndarray, g: np.ndarray,
+                exact_lbg: np.ndarray, snap: dict, breaks: np.ndarray, solve_time: float) -> SynthesisResult:
+        """The solve's result: ``success`` only if IPOPT succeeded and every row holds at tolerance 0."""
+        m, n = self.m, self._n
+        st = self._solver.stats()
+        status = str(st.get("return_status", "unknown"))
+        residuals = self._residuals(task, g, exact_lbg, snap)
         cdot_max = xs[2 * m * n: 2 * m * n + m]
         wdot_min = xs[2 * m * n + m: 2 * m * n + 2 * m]
-        margin = actuator.margin(cdot_max, wdot_min)
         info, rows = {"form": self.avoidance}, ()
         if self.avoidance == "sampled":
             info["samples"] = self.n_samples
@@ -523,27 +615,24 @@ class ProposedSynthesizer:
             info["breaks"] = [float(v) for v in breaks]
             rows = tuple((g[self._group_slices[f"obstacle:{j}"]], exact_lbg[self._group_slices[f"obstacle:{j}"]])
                          for j in range(len(task.obstacles)))
-        result = SynthesisResult(
+        return SynthesisResult(
             success=status in _SUCCESS and all(r <= 0.0 for r in residuals.values()),
             status=status,
             iterations=int(st.get("iter_count", -1)),
             build_time_s=self.build_time_s,
             solve_time_s=solve_time,
             objective=float(self._f_fun(xs)),
-            tube=BernsteinTube(C, W, task.t_c),
+            tube=BernsteinTube(xs[: m * n].reshape((m, n), order="F"), xs[m * n: 2 * m * n].reshape((m, n), order="F"),
+                               task.t_c),
             cdot_max=cdot_max,
             wdot_min=wdot_min,
             residuals=residuals,
             options=options,
-            actuator_margin=margin,
+            actuator_margin=actuator.margin(cdot_max, wdot_min),
             avoidance=info,
             avoidance_rows=rows,
             stage_margin={k: (self._ubg[sl] - g[sl]).tolist() for k, sl in self._group_slices.items() if k.startswith("stage:")},
         )
-        result = _public(result)
-        if raise_on_failure and not result.success:
-            _raise_failure(result, task, actuator.rhs)
-        return result
 
 
 _CACHE: dict[tuple, ProposedSynthesizer] = {}
