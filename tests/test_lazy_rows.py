@@ -97,6 +97,78 @@ def test_a_many_obstacle_task_is_certified_with_lazy_rows(config, task, bounds):
     _certified(result, many, bounds, options, config)
     _full_rows_hold(result, many, options)
     assert result.avoidance["pairs_held"] < result.avoidance["pairs_total"] / 4
+    # The relaxation held only the obstacles near its tube, and its tube meets every obstacle's
+    # sampled rows all the same.
+    relaxation = result.avoidance["relaxation"]
+    assert relaxation["obstacles_total"] == 18 and 2 <= relaxation["obstacles_held"] < 18, relaxation
+
+
+def _relaxed(task, bounds, options, u_max):
+    from stt.methods.proposed import driver
+
+    return driver._relaxation(task, bounds, options, u_max, lazy=True)
+
+
+def _sampled_options(task, options):
+    from stt.methods.proposed.parts import _first_piece_count
+
+    return dataclasses.replace(options, avoidance="sampled", pieces="auto",
+                               sample_dt=task.t_c / (2 * _first_piece_count(task, options)))
+
+
+def test_the_lazy_relaxation_holds_the_obstacles_near_it_and_meets_every_obstacles_sampled_rows(config, task, bounds):
+    """With rows: lazy the sampled relaxation holds the obstacles the straight line comes near;
+    its tube keeps every obstacle's sampled row at or above 0, the 16 it does not hold included."""
+    many = _off_path(task, offsets=(1.3, -1.0, 1.9, -1.6), fractions=(0.2, 0.4, 0.6, 0.8))
+    options = _options(config)
+    relaxed = _relaxed(many, bounds, options, config["controller"]["u_max"])
+    sampled = _sampled_options(many, options)
+    line = lz.sampled_row_minima(*_line(many, options), many, sampled)
+    assert relaxed.status == "Solve_Succeeded" and relaxed.avoidance["obstacles_held"] == int((line < lz.NEAR_MARGIN).sum())
+    rows = lz.sampled_row_minima(relaxed.tube.center_points, relaxed.tube.width_points, many, sampled)
+    assert rows.min() >= 0.0, rows
+    # the NumPy rows are the sampled NLP's own (CasADi) rows, obstacle by obstacle
+    full = synthesizer_for(many, sampled)
+    x = full.guess_from(many, relaxed.tube)
+    m = many.m
+    actuator = ActuatorCondition("paper", rhs=np.ones(m), kappa=np.ones(m), alpha=np.ones(m), beta=np.zeros(m))
+    g = np.asarray(full._g_fun(x, full._params(many, actuator, sampled, np.ones(m), np.zeros((0, 8, 8)), None,
+                                               np.zeros(0)))).ravel()
+    own = [g[full._group_slices[f"obstacle:{j}"]].min() for j in range(len(many.obstacles))]
+    np.testing.assert_allclose(rows, own, rtol=0, atol=1e-12)
+    assert not lz.relaxation_fails(relaxed.tube.center_points, relaxed.tube.width_points, many, sampled,
+                                   range(len(many.obstacles)))
+
+
+def _line(task, options):
+    from stt.methods.proposed.parts import straight_line
+
+    return straight_line(task, options.w_min, options.degree)
+
+
+def test_an_obstacle_the_relaxed_tube_meets_joins_and_the_relaxation_is_solved_again(config, task, bounds, monkeypatch):
+    """Started with no obstacle held, the relaxation's tube (straight, where the straight line
+    meets the first of the paper's obstacles) fails: the obstacles near it join, it is solved
+    again warm, and the synthesis is certified."""
+    real, calls = lz.relaxed_obstacles, []
+
+    def none_first(C, W, t, options, held=()):
+        calls.append(tuple(held))
+        return () if len(calls) == 1 else real(C, W, t, options, held)
+
+    monkeypatch.setattr(lz, "relaxed_obstacles", none_first)
+    options = _options(config)
+    sampled = _sampled_options(task, options)
+    relaxed = _relaxed(task, bounds, options, config["controller"]["u_max"])
+    assert calls == [(), ()] and relaxed.avoidance["rounds"] == 1 and relaxed.avoidance["obstacles_held"] == 2
+    assert lz.sampled_row_minima(*_line(task, options), task, sampled).min() < 0.0  # the straight line meets one
+    # Unpatched, the relaxation holds the one obstacle the straight line comes near (the other's
+    # sampled rows stay above NEAR_MARGIN there) and the pairs of both are checked exactly.
+    result = synthesize_proposed(task, bounds, options, u_max=config["controller"]["u_max"])
+    assert {k: result.avoidance["relaxation"][k] for k in ("obstacles_held", "obstacles_total", "rounds")} == {
+        "obstacles_held": 1, "obstacles_total": 2, "rounds": 0}
+    _certified(result, task, bounds, options, config)
+    _full_rows_hold(result, task, options)
 
 
 def test_a_far_pair_that_fails_after_the_first_round_is_added(config, task, bounds, monkeypatch):

@@ -165,11 +165,12 @@ def smoothed_rows(z: np.ndarray, k: float, d_safe: float) -> np.ndarray:
     return (top + np.log(np.exp(x - top).sum(axis=0))) / k
 
 
-def obstacle_hull_minima(C: np.ndarray, W: np.ndarray, obstacle, breaks: np.ndarray) -> np.ndarray:
+def obstacle_hull_minima(C: np.ndarray, W: np.ndarray, obstacle, breaks: np.ndarray, mats=None) -> np.ndarray:
     """``(n_f, K)``: per piece, ``min_l S_fl`` of every face of ``obstacle`` (static, or moving on
-    its relative centre) at the tube ``(C, W)``: the largest ``z`` the epigraph rows admit."""
+    its relative centre) at the tube ``(C, W)``: the largest ``z`` the epigraph rows admit;
+    ``mats`` are the pieces' matrices ([`piece_matrices`][stt.methods.proposed.avoidance.piece_matrices]) when the caller has them."""
     d = C.shape[1] - 1
-    mats = piece_matrices(d, breaks)
+    mats = piece_matrices(d, breaks) if mats is None else mats
     if not obstacle.moving:
         return epigraph_start(C, W, obstacle.A_array, obstacle.b_array, mats)
     r = max(d, obstacle.motion_degree)
@@ -185,8 +186,8 @@ def pieces_to_refine(C, W, obstacles, breaks, lse_values, lse_lower, *, active_t
     ``max_f s_f(t)`` at 9 points of it; the hull bound is ``max_f min_l S_fl``.
     """
     refine = set()
+    mats = piece_matrices(C.shape[1] - 1, breaks)
     for (A, b), vals, lows in zip(obstacles, lse_values, lse_lower):
-        mats = piece_matrices(C.shape[1] - 1, breaks)
         for k, Rk in enumerate(mats):
             if vals[k] - lows[k] > active_tol:
                 continue

@@ -22,28 +22,53 @@ from . import avoidance as av
 from . import lazy as lz
 from . import stages as sg
 from .nlp import _CACHE, _SUCCESS, _TIMEOUT, MARGIN, ProposedSynthesizer, synthesizer_for
-from .parts import SynthesisResult, _first_piece_count, _public, _raise_failure
+from .parts import SynthesisResult, _first_piece_count, _public, _raise_failure, straight_line
 
 __all__ = ["synthesize_proposed", "synthesize_adaptive", "ProposedSynthesizer", "synthesizer_for", "MARGIN"]
 
 
-def _relaxation(task: Task, bounds: SystemBounds, options: ProposedOptions, u_max, stages=None, actuator=None) -> SynthesisResult:
+def _relaxation(task: Task, bounds: SystemBounds, options: ProposedOptions, u_max, stages=None, actuator=None, *,
+                lazy: bool = False) -> SynthesisResult:
     """The sampled form of the same task at the break points and mid-points of the first
     piece layout (``2 K + 1`` samples, so their number does not grow with ``t_c``): a
-    relaxation of the subdivision form.  Its build time, when this call built it, is
-    counted in its solve time."""
+    relaxation of the subdivision form; with ``lazy`` over the obstacles near its tube
+    ([`stt.methods.proposed.lazy`][stt.methods.proposed.lazy]).  Its build times, where this call built the NLPs, are
+    counted in its solve time, and its solve times and iterations add up over the rounds."""
     half_pieces = 2 * _first_piece_count(task, options)
     sampled = replace(options, avoidance="sampled", pieces="auto", sample_dt=task.t_c / half_pieces)
+    if not lazy:
+        return _sampled_solve(task, bounds, sampled, u_max, stages, actuator)
+    line = straight_line(task, options.w_min, options.degree)
+    held, start, spent, iters, rounds = lz.relaxed_obstacles(*line, task, sampled), None, 0.0, 0, 0
+    while True:
+        held_task = replace(task, obstacles=tuple(task.obstacles[j] for j in held))
+        result = _sampled_solve(held_task, bounds, sampled, u_max, stages, actuator, start)
+        spent, iters = spent + result.solve_time_s, iters + result.iterations
+        C, W = result.tube.center_points, result.tube.width_points
+        if result.status not in _SUCCESS or rounds == lz.MAX_LAZY_ROUNDS or not lz.relaxation_fails(C, W, task, sampled, held):
+            break
+        held, start, rounds = lz.relaxed_obstacles(C, W, task, sampled, held), result.tube, rounds + 1
+    avoidance = dict(result.avoidance, obstacles_held=len(held), obstacles_total=len(task.obstacles), rounds=rounds)
+    return replace(result, solve_time_s=spent, iterations=iters, avoidance=avoidance)
+
+
+def _sampled_solve(task: Task, bounds: SystemBounds, sampled: ProposedOptions, u_max, stages, actuator,
+                   start: BernsteinTube | None = None) -> SynthesisResult:
+    """One solve of the sampled NLP (from the straight line, or warm at ``start``), its build
+    time counted in its solve time where this call built it."""
     n_later = sg.count(stages)
     fresh = tuple(ProposedSynthesizer.structure_of(task, sampled, stages=n_later).values()) not in _CACHE
     synth = synthesizer_for(task, sampled, stages=n_later)
-    result = synth.solve(task, bounds, sampled, u_max=u_max, raise_on_failure=False, stages=stages, actuator=actuator)
+    x0 = None if start is None else synth.guess_from(task, start)
+    result = synth.solve(task, bounds, sampled, u_max=u_max, x0=x0, raise_on_failure=False, stages=stages,
+                         actuator=actuator)
     return replace(result, solve_time_s=result.solve_time_s + (synth.build_time_s if fresh else 0.0))
 
 
 def _relaxation_summary(result: SynthesisResult) -> dict:
+    held = {k: result.avoidance[k] for k in ("obstacles_held", "obstacles_total", "rounds") if k in result.avoidance}
     return {"form": "sampled", "samples": result.avoidance.get("samples"), "status": result.status,
-            "iterations": result.iterations, "success": result.status in _SUCCESS}
+            "iterations": result.iterations, "success": result.status in _SUCCESS, **held}
 
 
 
@@ -162,7 +187,7 @@ def synthesize_adaptive(task: Task, bounds: SystemBounds, options: ProposedOptio
     adaptive = options.avoidance == "subdivision" and options.pieces == "auto" and bool(task.obstacles)
     actuator = actuator or condition_for(options.alpha_mode, bounds, as_axis_vector(u_max, "controller.u_max", task.m))
     run = _Run(task, bounds, options, u_max, stages, actuator)
-    relaxed = _relaxation(task, bounds, options, u_max, stages, actuator) if adaptive or run.lazy else None
+    relaxed = _relaxation(task, bounds, options, u_max, stages, actuator, lazy=run.lazy) if adaptive or run.lazy else None
     totals = {"build": 0.0, "solve": 0.0, "iters": 0, "rounds": 0, "lazy_rounds": 0}
     if relaxed is not None:
         _add(totals, solve=relaxed.solve_time_s, iters=relaxed.iterations)

@@ -21,6 +21,14 @@ most of them are far from active, and they make up most of the KKT system IPOPT 
    NLP is re-solved warm from the previous tube; until no absent pair fails.  Rows only
    grow; after ``MAX_LAZY_ROUNDS`` rounds every pair is present (then the NLP is the full one).
 
+The sampled relaxation itself is lazy over the obstacles with ``rows: lazy``
+([`relaxed_obstacles`][stt.methods.proposed.lazy.relaxed_obstacles]): it holds the obstacles whose sampled rows at the straight-line
+start lie less than ``NEAR_MARGIN`` above 0; an absent obstacle whose sampled row at its tube
+is below ``MARGIN`` (the bound the relaxation imposes) joins, with the absent ones within
+``NEAR_MARGIN``, and it is re-solved warm.  With fewer rows it is still a relaxation of the
+subdivision form, so a relaxation IPOPT finds infeasible still gives the task up; its tube
+only picks the first pairs, which step 3 checks exactly either way.
+
 The returned tube therefore satisfies every row of the full NLP, so the proof of
 [`stt.methods.proposed.avoidance`][stt.methods.proposed.avoidance] (``T(t) cap O = empty`` for every ``t`` of every piece) holds
 as with ``rows: all``; only the local optimum IPOPT stops at may differ (another NLP, other
@@ -29,6 +37,7 @@ iterates).  [`complete`][stt.methods.proposed.lazy.complete] fills in the absent
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -36,11 +45,11 @@ import numpy as np
 from ...core.task import Task
 from ..options import ProposedOptions
 from . import avoidance as av
-from .nlp import _TIMEOUT, synthesizer_for
-from .parts import SynthesisResult, _public
+from .nlp import _TIMEOUT, MARGIN, synthesizer_for
+from .parts import SynthesisResult, _public, _sample_count
 
 __all__ = ["NEAR_MARGIN", "MAX_LAZY_ROUNDS", "row_values", "near_pairs", "failing_pairs", "split_pairs", "complete",
-           "start_point", "solve_lazy"]
+           "start_point", "solve_lazy", "sampled_row_minima", "relaxed_obstacles", "relaxation_fails"]
 
 NEAR_MARGIN = 0.3
 """A pair's rows are held from the start when its row at the relaxation's tube lies less than this (m) above ``lb``."""
@@ -51,7 +60,9 @@ MAX_LAZY_ROUNDS = 4
 def row_values(C: np.ndarray, W: np.ndarray, task: Task, breaks: np.ndarray, options: ProposedOptions) -> list[np.ndarray]:
     """Per obstacle, ``(K,)``: the smoothed row of each piece at ``z`` = its exact hull minima
     (eq. ``stt_obs_constr`` in the subdivision form, [`stt.methods.proposed.avoidance.smoothed_rows`][stt.methods.proposed.avoidance.smoothed_rows])."""
-    return [av.smoothed_rows(av.obstacle_hull_minima(C, W, o, breaks), options.k, options.d_safe) for o in task.obstacles]
+    mats = av.piece_matrices(C.shape[1] - 1, breaks)
+    return [av.smoothed_rows(av.obstacle_hull_minima(C, W, o, breaks, mats), options.k, options.d_safe)
+            for o in task.obstacles]
 
 
 def _lower(task: Task, options: ProposedOptions) -> list[float]:
@@ -155,3 +166,35 @@ def solve_lazy(task: Task, bounds, options: ProposedOptions, *, u_max, breaks: n
         pairs, start = _grown(C, W, task, breaks, options, pairs, failing, rounds), result
     result = replace(result, solve_time_s=solve, iterations=iters)
     return complete(result, task, breaks, options, pairs, lazy_rounds=rounds), pairs, rounds, build
+
+
+def sampled_row_minima(C: np.ndarray, W: np.ndarray, task: Task, options: ProposedOptions) -> np.ndarray:
+    """Per obstacle, the least over the sampled form's samples (``options.sample_dt``) of its
+    smoothed row ``(1/k) log sum_f exp(k p_f)``, ``p = A c(t_s) - |A| w(t_s) - b(t_s) - d_safe``
+    (eq. ``stt_obs_constr``; one face: ``p`` itself), at the tube ``(C, W)``."""
+    tau = np.linspace(0.0, 1.0, _sample_count(task.t_c, options.sample_dt))
+    d = C.shape[1] - 1
+    basis = np.array([[math.comb(d, i) * t**i * (1 - t) ** (d - i) for i in range(d + 1)] for t in tau])  # (S, n)
+    c, w = C @ basis.T, W @ basis.T  # (m, S)
+    out = []
+    for o in task.obstacles:
+        b = o.offset_b(tau) if o.moving else o.b_array[:, None]
+        p = o.A_array @ c - np.abs(o.A_array) @ w - b - options.d_safe  # (n_f, S)
+        top = p.max(axis=0)
+        row = top + np.log(np.exp(options.k * (p - top)).sum(axis=0)) / options.k if p.shape[0] > 1 else p[0]
+        out.append(float(row.min()))
+    return np.array(out)
+
+
+def relaxed_obstacles(C: np.ndarray, W: np.ndarray, task: Task, options: ProposedOptions, held=()) -> tuple[int, ...]:
+    """The obstacles the relaxation holds at the tube ``(C, W)`` (the sampled form's ``options``):
+    ``held`` and those whose sampled rows lie less than ``NEAR_MARGIN`` above 0 somewhere (so
+    every one that [`relaxation_fails`][stt.methods.proposed.lazy.relaxation_fails] names)."""
+    near = np.flatnonzero(sampled_row_minima(C, W, task, options) < max(NEAR_MARGIN, MARGIN))
+    return tuple(sorted(set(held) | {int(j) for j in near}))
+
+
+def relaxation_fails(C: np.ndarray, W: np.ndarray, task: Task, options: ProposedOptions, held) -> bool:
+    """Whether an obstacle not in ``held`` has a sampled row below ``MARGIN`` at the tube ``(C, W)``."""
+    rows = sampled_row_minima(C, W, task, options)
+    return any(rows[j] < MARGIN for j in range(len(task.obstacles)) if j not in set(held))

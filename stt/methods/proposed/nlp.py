@@ -83,6 +83,7 @@ from .parts import (
     _public,
     _raise_failure,
     _sample_count,
+    straight_line,
 )
 
 __all__ = [
@@ -414,11 +415,7 @@ class ProposedSynthesizer:
 
     def _initial_guess(self, task: Task, w_min: float, mats: np.ndarray, breaks: np.ndarray) -> np.ndarray:
         """Straight line from ``y(0)`` to the target centre, constant width ``w_min``."""
-        m, n = self.m, self._n
-        s = np.linspace(0.0, 1.0, n)
-        C = np.array(task.y0)[:, None] + (task.target.center - np.array(task.y0))[:, None] * s
-        W = np.full((m, n), w_min)
-        return self._pack(task, C, W, mats, breaks)
+        return self._pack(task, *straight_line(task, w_min, self.degree), mats, breaks)
 
     def guess_from(self, task: Task, tube: BernsteinTube) -> np.ndarray:
         """A primal start at ``tube``'s control points (lifted variables computed from them)."""

@@ -118,6 +118,14 @@ def _first_piece_count(task: Task, options: ProposedOptions) -> int:
     return max(n, len(knots) + 1) if knots.size else n
 
 
+def straight_line(task: Task, w_min: float, degree: int) -> tuple[np.ndarray, np.ndarray]:
+    """The NLP's cold start ``(C, W)``: the centre on the line from ``y(0)`` to the target's
+    centre, the width ``w_min``."""
+    s = np.linspace(0.0, 1.0, degree + 1)
+    y0 = np.array(task.y0)
+    return y0[:, None] + (task.target.center - y0)[:, None] * s, np.full((task.m, degree + 1), w_min)
+
+
 def _public(result: SynthesisResult, **extra) -> SynthesisResult:
     """The result with its tube carrying the stats (and ``extra`` avoidance entries)."""
     result = replace(result, avoidance=dict(result.avoidance, **extra))
