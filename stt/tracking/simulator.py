@@ -306,16 +306,22 @@ class _BatchLoop:
         live.keep(keep)
         return keep
 
-    def rate(self, xs, u, d, gi):
+    def rate(self, xs, u, d, gi, held=None):
         """``xdot`` at one RK4 stage (``d``: the stage's disturbance, padded to ``n``); the
-        ``outward`` rows push +-d_up away from the centre at the stage's own output."""
-        live = self.live
-        d = d[:, :self.system.n_output]
+        ``outward`` rows push +-d_up away from the centre at the stage's own output. With
+        ``held`` (``f + g u``, [`held_rate`][stt.tracking.systems.SystemModel.held_rate]) the rate is ``held + d``: the model's
+        own sum, without evaluating ``f + g u`` at every stage again."""
+        live, m = self.live, self.system.n_output
+        d = d[:, :m]
         if live.out_rows.size:
             d = d.copy()
             d[live.out_rows] = np.where(self.system.output(xs[live.out_rows]) >= self.centers[gi], live.b_out,
                                         -live.b_out)
-        return self.system.derivative(xs, u, d)
+        if held is None:
+            return self.system.derivative(xs, u, d)
+        out = held.copy()
+        out[:, :m] += d
+        return out
 
     def held_period(self, x, held, D, i0):
         """One control period when ``f + g u`` is held ([`held_rate`][stt.tracking.systems.SystemModel.held_rate]): the RK4
@@ -409,24 +415,27 @@ class _BatchLoop:
         live, i0, half = self.live, 2 * k * self.sub, self.half
         # The disturbance over this control period for the working set: (A, 2 sub + 1, n).
         D = live.tables[np.arange(live.ids.size)[:, None], self.idx[:, i0: i0 + 2 * self.sub + 1][live.pattern]]
-        # One RK4 step per period (control_period = dt, as in the sound tube's 1 ms check): the
-        # step is cheaper than the closed form's set-up (1.0 s against 1.4 s for the five worst
-        # cases on the paper task) and makes the same additions.
-        held = self.system.held_rate(x, u) if self.sub > 1 else None
-        if held is not None and live.out_rows.size:
+        held = self.system.held_rate(x, u)
+        # One RK4 step per period (control_period = dt, as in the sound tube's 1 ms check) is
+        # stepped: the step is cheaper than the closed form's set-up (1.0 s against 1.4 s for
+        # the five worst cases on the paper task) and makes the same additions. The step loop
+        # reads the held rate where there is one (an outward sign that changes within the period
+        # changes d, not f + g u).
+        closed = held is not None and self.sub > 1
+        if closed and live.out_rows.size:
             filled = self.outward_period(x, held, D, i0)
             if filled is None:  # an outward sign changes within the period: step by step
-                held = None
+                closed = False
             else:
                 D = filled
-        if held is not None:
+        if closed:
             return self.held_period(x, held, D, i0)
         for s in range(self.sub):
             gi = i0 + 2 * s
-            k1 = self.rate(x, u, D[:, 2 * s], gi)
-            k2 = self.rate(x + half * k1, u, D[:, 2 * s + 1], gi + 1)
-            k3 = self.rate(x + half * k2, u, D[:, 2 * s + 1], gi + 1)
-            k4 = self.rate(x + self.h * k3, u, D[:, 2 * s + 2], gi + 2)
+            k1 = self.rate(x, u, D[:, 2 * s], gi, held)
+            k2 = self.rate(x + half * k1, u, D[:, 2 * s + 1], gi + 1, held)
+            k3 = self.rate(x + half * k2, u, D[:, 2 * s + 1], gi + 1, held)
+            k4 = self.rate(x + self.h * k3, u, D[:, 2 * s + 2], gi + 2, held)
             x = x + (self.h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
             e_s = (self.system.output(x) - self.centers[gi + 2]) / self.widths[gi + 2]
             step_max = np.abs(e_s).max(axis=1)
@@ -434,6 +443,7 @@ class _BatchLoop:
             if not (step_max < 1.0).all():  # also catches NaN
                 keep = self.retire(~(step_max < 1.0), (gi + 2) * half, e_s, x)
                 x, u, D = x[keep], u[keep], D[keep]
+                held = None if held is None else held[keep]
                 if self.live.ids.size == 0:
                     break
         return x
