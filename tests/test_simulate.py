@@ -204,3 +204,25 @@ def test_the_closed_form_period_makes_the_step_loops_additions_bit_for_bit(contr
             for name, system in (("held", OmnidirectionalRobot()), ("stepped", _SteppedRobot()))}
     assert len(runs["held"]) == 7
     pd.testing.assert_frame_equal(runs["held"], runs["stepped"], check_exact=True)
+
+
+class _Pull:
+    """A state-feedback law towards a point (any law will do: the test compares two integrations)."""
+
+    def command(self, t, x):
+        return np.array([0.8 * (4.0 - x[0]) + 0.1 * math.sin(t), 0.6 * (3.5 - x[1])])
+
+
+def test_a_feedback_runs_closed_form_period_makes_the_step_loops_additions_bit_for_bit():
+    """``simulate_feedback`` (the controller methods' runs) sums a held period's increments as
+    the batch simulator does, from the period's start: with and without the held rate the states
+    are equal, bit for bit, under a random disturbance and a four-step control period."""
+    from stt.tracking.simulator import simulate_feedback
+
+    sim = replace(SimulationOptions(dt=0.01, control_period=0.04, initial_state=(1.5, 0.5, 0.3)),
+                  disturbance=Disturbance(model="random", bound=(0.05, 0.05), seed=4, hold_s=0.1))
+    held, stepped = (simulate_feedback(_Pull(), sim, 6.0, system=system) for system in (OmnidirectionalRobot(),
+                                                                                        _SteppedRobot()))
+    assert held.x.shape == (150, 3) and held.status == "completed"
+    np.testing.assert_array_equal(held.x, stepped.x)
+    np.testing.assert_array_equal(held.u, stepped.u)

@@ -324,14 +324,11 @@ class _BatchLoop:
         return out
 
     def held_period(self, x, held, D, i0):
-        """One control period when ``f + g u`` is held ([`held_rate`][stt.tracking.systems.SystemModel.held_rate]): the RK4
-        stages no longer depend on the state, so every step's increment is computed at once
-        and summed in order (``np.cumsum`` from ``x``: the same additions, bit for bit, as the
-        step-by-step loop). Exits are found at the first step that leaves."""
-        h, sub, steps, ends = self.h, self.sub, self.steps, self.ends
-        k1, k2, k4 = (held[:, None, :] + D[:, o: o + 2 * sub: 2] for o in (0, 1, 2))
-        inc = (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k2 + k4)
-        X = np.cumsum(np.concatenate([x[:, None, :], inc], axis=1), axis=1)[:, 1:]  # (A, sub, n)
+        """One control period when ``f + g u`` is held ([`held_rate`][stt.tracking.systems.SystemModel.held_rate]), in closed form
+        (`_held_steps`: the step loop's additions, bit for bit). Exits are found at the first
+        step that leaves."""
+        sub, steps, ends = self.sub, self.steps, self.ends
+        X = _held_steps(x, held, D, self.h, sub)  # (A, sub, n)
         gi = i0 + ends
         E = (self.system.output(X) - self.centers[gi]) / self.widths[gi]
         step_max = np.abs(E).max(axis=2)  # (A, sub)
@@ -597,12 +594,10 @@ def _feedback_period(system, x, u, D, h: float, sub: int) -> np.ndarray:
     """The states after each of the ``sub`` RK4 steps of one control period with ``u`` held
     (``D``: the disturbance at the period's ``2 sub + 1`` half steps, padded to ``n``). With
     ``f + g u`` held (``SystemModel.held_rate``) the increments are summed at once, as
-    [`simulate_batch`][stt.tracking.simulator.simulate_batch] does; otherwise step by step."""
+    [`simulate_batch`][stt.tracking.simulator.simulate_batch] does (the step loop's additions); otherwise step by step."""
     held = system.held_rate(x[None, :], u[None, :])
     if held is not None:
-        k1, k2, k4 = (held + D[o: o + 2 * sub: 2] for o in (0, 1, 2))
-        inc = (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k2 + k4)
-        return x + np.cumsum(inc, axis=0)
+        return _held_steps(x[None, :], held, D[None], h, sub)[0]
     out = np.empty((sub, x.size))
     xr, ur = x[None, :], u[None, :]
     m = system.n_output
@@ -615,3 +610,14 @@ def _feedback_period(system, x, u, D, h: float, sub: int) -> np.ndarray:
         xr = xr + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         out[s] = xr[0]
     return out
+
+
+def _held_steps(x: np.ndarray, held: np.ndarray, D: np.ndarray, h: float, sub: int) -> np.ndarray:
+    """``(A, sub, n)``: the states after each RK4 step of a control period in which ``f + g u``
+    is held (``held``, ``(A, n)``; ``D`` the disturbance at the period's ``2 sub + 1`` half
+    steps, ``(A, 2 sub + 1, n)``). The stages no longer depend on the state (``k3 = k2``), so
+    every increment is computed at once and summed in order by ``np.cumsum`` from ``x``: the
+    same additions, bit for bit, as the step-by-step loop."""
+    k1, k2, k4 = (held[:, None, :] + D[:, o: o + 2 * sub: 2] for o in (0, 1, 2))
+    inc = (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k2 + k4)
+    return np.cumsum(np.concatenate([x[:, None, :], inc], axis=1), axis=1)[:, 1:]
