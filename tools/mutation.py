@@ -94,11 +94,11 @@ TESTS = FAST_TESTS + ["tests/test_bernstein.py", "tests/test_lazy_rows.py"]
 # the avoidance rows the proof of a piece's clearance reads, the NLP's rows both forms share and
 # the subdivision form's rows on the pieces, their bounds and tightening (the strict feasibility
 # a returned tube is judged by) and the parameter vector, the claims' per-run verdicts, and the
-# claims' shares, per-input test, exit counts, effort reductions, certified counts and bootstrap
-# intervals. The rest of SCOPE (the NLP's layout and its sampled form, the actuator reading, the
-# Bernstein algebra's other functions and the nonpositive set, each claim's verdict and the
-# rest of the claim evaluation) is enforced by make mutation only (docs/design.md "Mutation
-# testing" gives the counts and the cost).
+# claims' shares, per-input test, exit counts and effort reductions. The rest of SCOPE (the
+# NLP's layout and its sampled form, the actuator reading, the Bernstein algebra's other
+# functions and the nonpositive set, each claim's verdict, the bootstrap intervals and the rest
+# of the claim evaluation) is enforced by make mutation only (docs/design.md "Mutation testing"
+# gives the counts and the cost).
 CI_SCOPE = {
     "stt.certificate.all_t": SCOPE["stt.certificate.all_t"],
     "stt.core.separation": SCOPE["stt.core.separation"],
@@ -108,8 +108,7 @@ CI_SCOPE = {
     "stt.methods.proposed.nlp": ["task_rows", "ProposedSynthesizer._piece_rows", "ProposedSynthesizer._bounds",
                                  "_Symbols.parameters", "ProposedSynthesizer._params"],
     "stt.analysis.claims": SCOPE["stt.analysis.claims"],
-    "stt.studies.population.claims": ["_share", "_each_input", "_exits", "reduction_table", "_certified", "bootstrap", "_g",
-                                      "_b", "Population.feasible", "Population.share", "Population.interval"],
+    "stt.studies.population.claims": ["_share", "_each_input", "_exits", "reduction_table"],
 }
 _SLOW = ["test_certified_bounds_bracket_dense_samples", "test_published_tube_obstacles_clear_with_brute_force_agreement",
          "test_proposed_synthesis_passes_every_condition"]
