@@ -4,7 +4,8 @@ The cluster is a single node on localhost (tests/cluster/slurm-local.sh: munge,
 slurmctld and slurmd from Debian's packages, no accounting). .ci/run starts it before
 the suite; otherwise the first test here starts it, which needs root and apt-get, and
 stops it afterwards. Without root or a package mirror the tests skip, saying which.
-To add a run, add its config files to CLUSTER_RUNS.
+To add a run, add it to CLUSTER_RUNS; the local run it is compared with is the session's shared
+run of the same arguments (the sweep tests read the tiny sweep's too).
 """
 
 from __future__ import annotations
@@ -13,15 +14,24 @@ import subprocess
 from pathlib import Path
 
 import pytest
-from workflow_helpers import REPO, SNAKEMAKE, cluster_extra_env, copy_repo, snakemake
+from workflow_helpers import (
+    REPO,
+    SNAKEMAKE,
+    TINY_SWEEP_ARGS,
+    TINY_SWEEP_FILES,
+    cluster_extra_env,
+    copy_repo,
+    shared_run,
+    write_files,
+)
 
 pytestmark = [pytest.mark.cluster, pytest.mark.workflow]
 
 SCRIPT = REPO / "tests" / "cluster" / "slurm-local.sh"
 
-#: id -> config files given with --configfile (merged over config/config.yaml).
+#: id -> (snakemake's arguments, the files the copy gets: relative path -> YAML document).
 CLUSTER_RUNS = {
-    "K-sweep": ["config/sweeps/K.yaml"],
+    "tiny-sweep": (TINY_SWEEP_ARGS, TINY_SWEEP_FILES),
 }
 
 #: Outputs that record how long something took, or which host ran it: not compared.
@@ -59,23 +69,22 @@ def _outputs(work: Path) -> dict[str, bytes]:
     return {rel: (work / rel).read_bytes() for rel in rels if not any(part in "/" + rel for part in NOT_COMPARED)}
 
 
-@pytest.mark.parametrize("configfiles", list(CLUSTER_RUNS.values()), ids=list(CLUSTER_RUNS))
-def test_cluster_run_is_byte_identical_to_the_local_run(slurm, tmp_path, configfiles):
+@pytest.mark.parametrize("name", list(CLUSTER_RUNS))
+def test_cluster_run_is_byte_identical_to_the_local_run(slurm, tmp_path, tmp_path_factory, name):
     env = cluster_extra_env()
-    config_args = ["--configfile", *configfiles]
-    on_cluster = copy_repo(_mkdir(tmp_path / "slurm"))
-    local = copy_repo(_mkdir(tmp_path / "local"))
-    # The local run goes on while the cluster run waits for SLURM's status checks (most of its time).
-    local_run = subprocess.Popen([str(SNAKEMAKE), "-j2", *config_args], cwd=local, stdout=subprocess.PIPE,
-                                 stderr=subprocess.STDOUT, text=True)
+    args, files = CLUSTER_RUNS[name]
+    on_cluster = write_files(copy_repo(_mkdir(tmp_path / "slurm")), files)
+    # The first status check after 2 s, not the profile's 40 s: the jobs here take seconds.
+    cluster_run = subprocess.Popen([str(SNAKEMAKE), "--profile", "profiles/slurm", "--slurm-init-seconds-before-status-checks",
+                                    "2", *args], cwd=on_cluster, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                   env=env)
     try:
-        # The first status check after 2 s, not the profile's 40 s: the jobs here take seconds.
-        proc = snakemake(on_cluster, "--profile", "profiles/slurm", "--slurm-init-seconds-before-status-checks", "2",
-                         *config_args, env=env)  # fmt: skip
+        # The local run (made here, or by the sweep tests) goes on while the cluster run waits
+        # for SLURM's status checks (most of its time).
+        local = shared_run(tmp_path_factory, name, *args, files=files)
     finally:
-        local_text = local_run.communicate()[0]
-    assert local_run.returncode == 0, local_text[-4000:]
-    text = proc.stdout + proc.stderr
+        text = cluster_run.communicate()[0]
+    assert cluster_run.returncode == 0, text[-4000:]
     submitted = text.count("has been submitted with SLURM jobid")
     assert submitted >= 1, text[-3000:]
     cluster_files, local_files = _outputs(on_cluster), _outputs(local)

@@ -14,7 +14,15 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import yaml
-from workflow_helpers import cluster_extra_env, copy_repo, snakemake
+from workflow_helpers import (
+    TINY_SWEEP_ARGS,
+    TINY_SWEEP_FILES,
+    cluster_extra_env,
+    copy_repo,
+    private_copy,
+    shared_run,
+    snakemake,
+)
 
 from stt.config.scenario import Scenario
 from stt.config.validate import ConfigError, validate_config
@@ -207,16 +215,10 @@ def job_counts(proc: subprocess.CompletedProcess) -> dict[str, int]:
     return counts
 
 
-TINY = {"sweep": {"name": "tiny", "parameters": {"controller.u_max": [0.15, 0.8, 1.2]}, "methods": ["proposed", "das"],
-                  "batch_size": 2, "frontier": {"parameter": "controller.u_max", "tol": 1.0e-3}}}
-
-
 @pytest.fixture(scope="module")
 def tiny_sweep(tmp_path_factory) -> Path:
-    work = copy_repo(tmp_path_factory.mktemp("sweep"))
-    (work / "config/sweeps/tiny.yaml").write_text(yaml.safe_dump(TINY))
-    snakemake(work, "-j2", "--configfile", "config/sweeps/tiny.yaml")
-    return work
+    """The session's tiny sweep (shared with the cluster test, tests/test_cluster.py)."""
+    return shared_run(tmp_path_factory, "tiny-sweep", *TINY_SWEEP_ARGS, files=TINY_SWEEP_FILES)
 
 
 @pytest.mark.workflow
@@ -243,7 +245,12 @@ def test_small_sweep_end_to_end(tiny_sweep):
     steps = group["bisection"]
     assert steps and all(s["feasible"] == (s["value"] >= frontier["frontier"]) for s in steps)  # monotone
     assert not list(tiny_sweep.rglob(".*.tmp")), "temporary files left behind"
-    assert job_counts(snakemake(tiny_sweep, "-n", "--configfile", "config/sweeps/tiny.yaml")) == {}
+
+
+@pytest.mark.workflow
+def test_small_sweep_reruns_nothing(tiny_sweep, tmp_path):
+    work = private_copy(tiny_sweep, tmp_path / "work")
+    assert job_counts(snakemake(work, "-n", *TINY_SWEEP_ARGS)) == {}
 
 
 @pytest.mark.workflow

@@ -65,11 +65,30 @@ def cluster_extra_env() -> dict:
     return env
 
 
-def shared_run(tmp_path_factory, name: str, *args: str) -> Path:
-    """One clean ``snakemake -j2 *args`` run of the workflow, made once per test session and
-    shared by every test process (``pytest -n``): the first process that asks makes it under
-    a file lock in the session's common temporary directory; the others wait for it. Read it,
-    never write into it: a test that changes files works on :func:`private_copy`."""
+#: A sweep of three ``u_max`` values (one infeasible for the proposed method) with its frontier:
+#: the sweep tests' run and the cluster test's, written to ``config/sweeps/tiny.yaml``.
+TINY_SWEEP = {"sweep": {"name": "tiny", "parameters": {"controller.u_max": [0.15, 0.8, 1.2]},
+                        "methods": ["proposed", "das"], "batch_size": 2,
+                        "frontier": {"parameter": "controller.u_max", "tol": 1.0e-3}}}
+TINY_SWEEP_FILES = {"config/sweeps/tiny.yaml": TINY_SWEEP}
+TINY_SWEEP_ARGS = ("--configfile", "config/sweeps/tiny.yaml")
+
+
+def write_files(work: Path, files: dict | None) -> Path:
+    """``files`` (relative path -> a document, written as YAML) in the copy ``work``."""
+    import yaml
+
+    for rel, doc in (files or {}).items():
+        (work / rel).write_text(yaml.safe_dump(doc))
+    return work
+
+
+def shared_run(tmp_path_factory, name: str, *args: str, files: dict | None = None) -> Path:
+    """One clean ``snakemake -j2 *args`` run of the workflow (in a copy with ``files`` added,
+    :func:`write_files`), made once per test session and shared by every test process
+    (``pytest -n``): the first process that asks makes it under a file lock in the session's
+    common temporary directory; the others wait for it. Read it, never write into it: a test
+    that changes files, or runs snakemake there, works on :func:`private_copy`."""
     root = tmp_path_factory.getbasetemp()
     if os.environ.get("PYTEST_XDIST_WORKER"):
         root = root.parent  # the directory every worker's basetemp sits in
@@ -80,7 +99,7 @@ def shared_run(tmp_path_factory, name: str, *args: str) -> Path:
             if work.exists():
                 shutil.rmtree(work)
             work.mkdir()
-            copy_repo(work)
+            write_files(copy_repo(work), files)
             snakemake(work, "-j2", *args)
             done.write_text("complete\n")
     return work
