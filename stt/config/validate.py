@@ -38,7 +38,7 @@ from .overrides import apply, parse_key
 from .scenario import Scenario
 from .schema import _parsed_schema, schema, schema_node
 
-__all__ = ["ConfigError", "load_config", "validate_config", "schema", "key_path", "defaults"]
+__all__ = ["ConfigError", "load_config", "validate_config", "schema", "key_path", "defaults", "check_claim_robustness"]
 
 
 class ConfigError(ValueError):
@@ -189,6 +189,15 @@ def _add_map(cfg: dict, source: str) -> None:
     except MapError as exc:
         raise ConfigError(f"{source}: {exc}") from None
     task["obstacles"] = list(task.get("obstacles") or []) + boxes
+
+
+def check_claim_robustness(config: Mapping[str, Any]) -> None:
+    """Each sample step of ``claim_robustness`` must fit in ``t_c`` (raises [`ConfigError`][stt.config.validate.ConfigError]);
+    the workflow checks it before any job, for the claim-robustness study of every run."""
+    t_c = float(config["task"]["t_c"])
+    for i, dt in enumerate(config["claim_robustness"]["sample_dts"]):
+        if dt > t_c:
+            raise ConfigError(f"claim_robustness.sample_dts[{i}]: {dt} exceeds task.t_c = {t_c}")
 
 
 def _semantic_checks(cfg: dict) -> None:

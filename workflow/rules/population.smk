@@ -15,14 +15,15 @@
 import sys
 from pathlib import Path
 
-from stt.io.manifest import stale_jobs
-from stt.studies.population.environments import batches as population_batches
-from stt.studies.population.environments import expand_population
-from stt.studies.population.claims import GALLERY as POPULATION_GALLERY
-from stt.studies.population.methods import is_controller
-from stt.studies.population.study import METHODS as POPULATION_METHODS
-
 if "population" in config:
+    # Here, not at the top: these modules reach pandas, which a paper run's parse does without.
+    from stt.io.manifest import stale_jobs
+    from stt.studies.population.environments import batches as population_batches
+    from stt.studies.population.environments import expand_population
+    from stt.studies.population.claims import GALLERY as POPULATION_GALLERY
+    from stt.studies.population.methods import METHODS as POPULATION_METHODS
+    from stt.studies.population.methods import is_controller
+
     try:
         POP, POP_ENVS = expand_population(config, default_methods=tuple(POPULATION_METHODS))
     except ConfigError as exc:

@@ -9,7 +9,7 @@
 # point.json) beside its declared outputs, the batch CSVs; a Snakemake output must be a
 # pattern shared by all jobs of a rule, and a single rule is what `set-resources:` in
 # profiles/slurm addresses. sweep_summary checks that every per-point file exists.
-from stt.studies.sweep import SweepPoint, batches, check_claim_robustness, expand_sweep, frontier_groups
+from stt.config.validate import check_claim_robustness
 
 try:
     check_claim_robustness(config)
@@ -41,6 +41,9 @@ rule claim_robustness:
 
 
 if "sweep" in config:
+    # Here, not at the top: the package reaches pandas, which a paper run's parse does without.
+    from stt.studies.sweep import batches, expand_sweep, frontier_groups
+
     try:
         SWEEP, SWEEP_POINTS = expand_sweep(config)
         SWEEP_FRONTIER_GROUPS = frontier_groups(SWEEP, SWEEP_POINTS)

@@ -17,7 +17,7 @@ from ...analysis.claims import BASELINE_COLUMNS, BOTH_HOLD_COLUMN, EXCEEDS_LIMIT
 from ...analysis.effort import effort_table, peaks
 from ...config.overrides import _is_number, apply
 from ...config.scenario import Scenario
-from ...config.validate import ConfigError
+from ...config.validate import check_claim_robustness
 from ...io.progress import progress
 from ...methods.registry import Comparison, comparison
 from ..engine import Trial, run_trial
@@ -35,14 +35,6 @@ def claim_columns(m: int) -> list[str]:
 
 #: The columns for the paper's two inputs.
 CLAIM_COLUMNS = claim_columns(2)
-
-
-def check_claim_robustness(config: Mapping[str, Any]) -> None:
-    """Each sample step of ``claim_robustness`` must fit in ``t_c`` (raises [`ConfigError`][stt.studies.sweep.claims.ConfigError])."""
-    t_c = float(config["task"]["t_c"])
-    for i, dt in enumerate(config["claim_robustness"]["sample_dts"]):
-        if dt > t_c:
-            raise ConfigError(f"claim_robustness.sample_dts[{i}]: {dt} exceeds task.t_c = {t_c}")
 
 
 def _subject_effort(log_path, subject: str) -> dict:
