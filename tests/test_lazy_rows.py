@@ -136,8 +136,7 @@ def test_the_lazy_relaxation_holds_the_obstacles_near_it_and_meets_every_obstacl
                                                np.zeros(0)))).ravel()
     own = [g[full._group_slices[f"obstacle:{j}"]].min() for j in range(len(many.obstacles))]
     np.testing.assert_allclose(rows, own, rtol=0, atol=1e-12)
-    assert not lz.relaxation_fails(relaxed.tube.center_points, relaxed.tube.width_points, many, sampled,
-                                   range(len(many.obstacles)))
+    assert not lz.relaxation_fails(rows, range(len(many.obstacles)))
 
 
 def _line(task, options):
@@ -152,9 +151,9 @@ def test_an_obstacle_the_relaxed_tube_meets_joins_and_the_relaxation_is_solved_a
     again warm, and the synthesis is certified."""
     real, calls = lz.relaxed_obstacles, []
 
-    def none_first(C, W, t, options, held=()):
+    def none_first(rows, held=()):
         calls.append(tuple(held))
-        return () if len(calls) == 1 else real(C, W, t, options, held)
+        return () if len(calls) == 1 else real(rows, held)
 
     monkeypatch.setattr(lz, "relaxed_obstacles", none_first)
     options = _options(config)

@@ -39,15 +39,18 @@ def _relaxation(task: Task, bounds: SystemBounds, options: ProposedOptions, u_ma
     if not lazy:
         return _sampled_solve(task, bounds, sampled, u_max, stages, actuator)
     line = straight_line(task, options.w_min, options.degree)
-    held, start, spent, iters, rounds = lz.relaxed_obstacles(*line, task, sampled), None, 0.0, 0, 0
+    held = lz.relaxed_obstacles(lz.sampled_row_minima(*line, task, sampled))
+    start, spent, iters, rounds = None, 0.0, 0, 0
     while True:
         held_task = replace(task, obstacles=tuple(task.obstacles[j] for j in held))
         result = _sampled_solve(held_task, bounds, sampled, u_max, stages, actuator, start)
         spent, iters = spent + result.solve_time_s, iters + result.iterations
-        C, W = result.tube.center_points, result.tube.width_points
-        if result.status not in _SUCCESS or rounds == lz.MAX_LAZY_ROUNDS or not lz.relaxation_fails(C, W, task, sampled, held):
+        if result.status not in _SUCCESS or rounds == lz.MAX_LAZY_ROUNDS:
             break
-        held, start, rounds = lz.relaxed_obstacles(C, W, task, sampled, held), result.tube, rounds + 1
+        rows = lz.sampled_row_minima(result.tube.center_points, result.tube.width_points, task, sampled)
+        if not lz.relaxation_fails(rows, held):
+            break
+        held, start, rounds = lz.relaxed_obstacles(rows, held), result.tube, rounds + 1
     avoidance = dict(result.avoidance, obstacles_held=len(held), obstacles_total=len(task.obstacles), rounds=rounds)
     return replace(result, solve_time_s=spent, iterations=iters, avoidance=avoidance)
 

@@ -37,11 +37,11 @@ iterates).  [`complete`][stt.methods.proposed.lazy.complete] fills in the absent
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 
 import numpy as np
 
+from ...core.bernstein import evaluate
 from ...core.task import Task
 from ..options import ProposedOptions
 from . import avoidance as av
@@ -171,30 +171,24 @@ def solve_lazy(task: Task, bounds, options: ProposedOptions, *, u_max, breaks: n
 def sampled_row_minima(C: np.ndarray, W: np.ndarray, task: Task, options: ProposedOptions) -> np.ndarray:
     """Per obstacle, the least over the sampled form's samples (``options.sample_dt``) of its
     smoothed row ``(1/k) log sum_f exp(k p_f)``, ``p = A c(t_s) - |A| w(t_s) - b(t_s) - d_safe``
-    (eq. ``stt_obs_constr``; one face: ``p`` itself), at the tube ``(C, W)``."""
+    (eq. ``stt_obs_constr``, [`stt.methods.proposed.avoidance.smoothed_rows`][stt.methods.proposed.avoidance.smoothed_rows]), at the tube ``(C, W)``."""
     tau = np.linspace(0.0, 1.0, _sample_count(task.t_c, options.sample_dt))
-    d = C.shape[1] - 1
-    basis = np.array([[math.comb(d, i) * t**i * (1 - t) ** (d - i) for i in range(d + 1)] for t in tau])  # (S, n)
-    c, w = C @ basis.T, W @ basis.T  # (m, S)
+    c, w = evaluate(C, tau), evaluate(W, tau)  # (m, S)
     out = []
     for o in task.obstacles:
         b = o.offset_b(tau) if o.moving else o.b_array[:, None]
-        p = o.A_array @ c - np.abs(o.A_array) @ w - b - options.d_safe  # (n_f, S)
-        top = p.max(axis=0)
-        row = top + np.log(np.exp(options.k * (p - top)).sum(axis=0)) / options.k if p.shape[0] > 1 else p[0]
-        out.append(float(row.min()))
+        out.append(float(av.smoothed_rows(o.A_array @ c - np.abs(o.A_array) @ w - b, options.k, options.d_safe).min()))
     return np.array(out)
 
 
-def relaxed_obstacles(C: np.ndarray, W: np.ndarray, task: Task, options: ProposedOptions, held=()) -> tuple[int, ...]:
-    """The obstacles the relaxation holds at the tube ``(C, W)`` (the sampled form's ``options``):
-    ``held`` and those whose sampled rows lie less than ``NEAR_MARGIN`` above 0 somewhere (so
-    every one that [`relaxation_fails`][stt.methods.proposed.lazy.relaxation_fails] names)."""
-    near = np.flatnonzero(sampled_row_minima(C, W, task, options) < max(NEAR_MARGIN, MARGIN))
-    return tuple(sorted(set(held) | {int(j) for j in near}))
+def relaxed_obstacles(rows: np.ndarray, held=()) -> tuple[int, ...]:
+    """The obstacles the relaxation holds, given each one's ``rows`` at its tube
+    ([`sampled_row_minima`][stt.methods.proposed.lazy.sampled_row_minima]): ``held`` and those whose
+    sampled rows lie less than ``NEAR_MARGIN`` above 0 somewhere (so every one that
+    [`relaxation_fails`][stt.methods.proposed.lazy.relaxation_fails] names)."""
+    return tuple(sorted(set(held) | {int(j) for j in np.flatnonzero(rows < max(NEAR_MARGIN, MARGIN))}))
 
 
-def relaxation_fails(C: np.ndarray, W: np.ndarray, task: Task, options: ProposedOptions, held) -> bool:
-    """Whether an obstacle not in ``held`` has a sampled row below ``MARGIN`` at the tube ``(C, W)``."""
-    rows = sampled_row_minima(C, W, task, options)
-    return any(rows[j] < MARGIN for j in range(len(task.obstacles)) if j not in set(held))
+def relaxation_fails(rows: np.ndarray, held) -> bool:
+    """Whether an obstacle not in ``held`` has its sampled ``rows`` below ``MARGIN``."""
+    return any(rows[j] < MARGIN for j in range(rows.size) if j not in set(held))
